@@ -1,0 +1,60 @@
+//! `granconv bench`: pair collisions per CPU second on the paper's case and
+//! at larger N (same area fraction, square box, same Froude number), timed
+//! after a warm-up that brings the gas to its steady state.
+
+use super::CliError;
+use crate::engine::{Simulation, Stop};
+use crate::io::config::Config;
+use crate::run::thread_cpu_seconds;
+use clap::Args;
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// System sizes to measure.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![2300usize, 10_000, 100_000, 1_000_000])]
+    pub n: Vec<usize>,
+    /// Collisions per particle of warm-up before timing.
+    #[arg(long, default_value_t = 500.0)]
+    pub warmup: f64,
+    /// Collisions per particle timed.
+    #[arg(long, default_value_t = 200.0)]
+    pub measure: f64,
+    /// Override a config key for all sizes (e.g. --set engine.shell=0.6).
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
+pub fn run(args: BenchArgs) -> Result<(), CliError> {
+    println!(
+        "{:>9} {:>14} {:>14} {:>10} {:>9} {:>12}",
+        "N", "collisions", "cpu_seconds", "coll/s", "events/c", "neighbours"
+    );
+    for &n in &args.n {
+        let mut sets = args.set.clone();
+        sets.push(format!("system.n={n}"));
+        let config = Config::load(None, &sets)?;
+        let params = config.resolve().params;
+        let mut sim = Simulation::new(params).map_err(|e| CliError::Input(e.to_string()))?;
+        let per_particle = |c: f64| (c * n as f64 / 2.0).round() as u64;
+        sim.run(Stop::PairCollisions(per_particle(args.warmup)), &mut ())
+            .map_err(|e| CliError::Failure(e.to_string()))?;
+        let before = *sim.counters();
+        let cpu = thread_cpu_seconds();
+        sim.run(
+            Stop::PairCollisions(per_particle(args.warmup + args.measure)),
+            &mut (),
+        )
+        .map_err(|e| CliError::Failure(e.to_string()))?;
+        let cpu = thread_cpu_seconds() - cpu;
+        let after = sim.counters();
+        let pairs = after.pair_collisions - before.pair_collisions;
+        let events = after.events - before.events;
+        println!(
+            "{n:>9} {pairs:>14} {cpu:>14.3} {:>10.3e} {:>9.2} {:>12.2}",
+            pairs as f64 / cpu,
+            events as f64 / pairs as f64,
+            sim.mean_neighbors()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,100 @@
+//! The command line: argument parsing, progress display, exit codes.
+//! Exit codes: 0 success, 2 bad input (config, flags, output folder),
+//! 1 any other failure; each failure prints one line saying what to do.
+
+mod bench;
+mod progress;
+mod run_cmd;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "granconv",
+    version,
+    about = "Event-driven simulation of convection in granular gases of inelastic hard disks"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run one simulation (the paper's case unless a config or --set says otherwise).
+    Run(run_cmd::RunArgs),
+    /// Measure pair collisions per CPU second at several system sizes.
+    Bench(bench::BenchArgs),
+}
+
+/// A failure, sorted by whose it is.
+#[derive(Debug)]
+pub enum CliError {
+    /// The user's input: exit code 2.
+    Input(String),
+    /// Anything else: exit code 1.
+    Failure(String),
+}
+
+impl CliError {
+    fn code(&self) -> i32 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Failure(_) => 1,
+        }
+    }
+}
+
+impl From<crate::io::config::ConfigError> for CliError {
+    fn from(e: crate::io::config::ConfigError) -> Self {
+        CliError::Input(format!("bad config: {e}"))
+    }
+}
+
+impl From<crate::io::output::OutputError> for CliError {
+    fn from(e: crate::io::output::OutputError) -> Self {
+        if e.is_bad_input() {
+            CliError::Input(e.to_string())
+        } else {
+            CliError::Failure(e.to_string())
+        }
+    }
+}
+
+impl From<crate::run::JobError> for CliError {
+    fn from(e: crate::run::JobError) -> Self {
+        match e {
+            crate::run::JobError::Init(e) => CliError::Input(e.to_string()),
+            crate::run::JobError::Run(e) => CliError::Failure(e.to_string()),
+        }
+    }
+}
+
+/// Parses the arguments, runs the command, and returns the exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let result = match cli.command {
+        Command::Run(args) => run_cmd::run(args),
+        Command::Bench(args) => bench::run(args),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            let (CliError::Input(m) | CliError::Failure(m)) = &e;
+            eprintln!("error: {m}");
+            e.code()
+        }
+    }
+}
+
+pub(crate) fn default_runs_dir() -> PathBuf {
+    PathBuf::from("runs")
+}

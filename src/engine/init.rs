@@ -1,0 +1,187 @@
+//! The initial state (MODEL.md, "Time and cycles"): random non-overlapping
+//! positions, Maxwellian velocities at the wall temperature, and total
+//! horizontal momentum set exactly to zero (a drift would fake a travelling
+//! roll, and nothing in the system can remove it).
+
+use super::{Disk, Params, RADIUS, SIGMA, vx_to_fixed};
+use crate::boundary::SideWalls;
+use rand::RngExt;
+use rand_distr::StandardNormal;
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum InitError {
+    #[error(
+        "cannot place {n} disks without overlap in a {width:.4} x {height:.4} box (area fraction {fraction:.4}); at most {fit} fit on a triangular lattice: lower system.n or system.area_fraction"
+    )]
+    TooDense {
+        n: usize,
+        width: f64,
+        height: f64,
+        fraction: f64,
+        fit: usize,
+    },
+}
+
+/// Random sequential addition works up to its jamming limit (0.547 in 2D);
+/// above this fraction the disks go on random sites of a triangular lattice.
+const RANDOM_PLACEMENT_LIMIT: f64 = 0.40;
+
+pub fn initial_disks<R: rand::Rng>(p: &Params, rng: &mut R) -> Result<Vec<Disk>, InitError> {
+    let fraction = p.n as f64 * std::f64::consts::PI * SIGMA * SIGMA / (4.0 * p.width * p.height);
+    let positions = if fraction < RANDOM_PLACEMENT_LIMIT {
+        random_positions(p, rng).map_or_else(|| lattice_positions(p, fraction, rng), Ok)?
+    } else {
+        lattice_positions(p, fraction, rng)?
+    };
+    let mut positions = positions;
+    // neighbours in space are neighbours in memory: fewer cache misses
+    positions.sort_by(|a, b| {
+        let key = |q: &[f64; 2]| ((q[1] / 4.0).floor(), q[0]);
+        key(a).partial_cmp(&key(b)).unwrap()
+    });
+
+    let sd = p.wall_temperature.sqrt();
+    let mut disks: Vec<Disk> = positions
+        .into_iter()
+        .map(|[x, y]| {
+            let vx: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
+            let vy: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
+            Disk {
+                x,
+                y,
+                vy,
+                t: 0.0,
+                vxq: vx_to_fixed(vx),
+                count: 0,
+            }
+        })
+        .collect();
+    zero_momentum_x(&mut disks);
+    Ok(disks)
+}
+
+/// Subtracts the mean x velocity in exact integer arithmetic, spreading the
+/// remainder of the division one unit at a time, so Σ vx is exactly 0.
+fn zero_momentum_x(disks: &mut [Disk]) {
+    let n = disks.len() as i128;
+    if n == 0 {
+        return;
+    }
+    let total: i128 = disks.iter().map(|d| d.vxq as i128).sum();
+    let mean = total.div_euclid(n);
+    let remainder = total.rem_euclid(n) as usize;
+    for (k, d) in disks.iter_mut().enumerate() {
+        d.vxq -= mean as i64 + i64::from(k < remainder);
+    }
+}
+
+fn x_range(p: &Params) -> (f64, f64) {
+    match p.sides {
+        SideWalls::Elastic => (RADIUS, p.width - RADIUS),
+        SideWalls::Periodic => (0.0, p.width),
+    }
+}
+
+/// Random sequential addition with a hash grid of 1σ cells; None when it jams.
+fn random_positions<R: rand::Rng>(p: &Params, rng: &mut R) -> Option<Vec<[f64; 2]>> {
+    let (x0, x1) = x_range(p);
+    let (y0, y1) = (RADIUS, p.height - RADIUS);
+    if x1 <= x0 || y1 < y0 {
+        return None;
+    }
+    let nx = (p.width / SIGMA).floor().max(1.0) as usize;
+    let ny = (p.height / SIGMA).floor().max(1.0) as usize;
+    let (cw, ch) = (p.width / nx as f64, p.height / ny as f64);
+    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+    let mut placed: Vec<[f64; 2]> = Vec::with_capacity(p.n);
+    let periodic = p.sides == SideWalls::Periodic;
+    let max_attempts = 1000 * p.n as u64 + 10_000;
+    let mut attempts = 0u64;
+    while placed.len() < p.n {
+        attempts += 1;
+        if attempts > max_attempts {
+            return None;
+        }
+        let x = x0 + (x1 - x0) * rng.random::<f64>();
+        let y = y0 + (y1 - y0) * rng.random::<f64>();
+        let cx = ((x / cw) as usize).min(nx - 1);
+        let cy = ((y / ch) as usize).min(ny - 1);
+        let mut free = true;
+        'search: for dy in -1i64..=1 {
+            let yy = cy as i64 + dy;
+            if yy < 0 || yy >= ny as i64 {
+                continue;
+            }
+            for dx in -1i64..=1 {
+                let mut xx = cx as i64 + dx;
+                if periodic {
+                    xx = xx.rem_euclid(nx as i64);
+                } else if xx < 0 || xx >= nx as i64 {
+                    continue;
+                }
+                for &k in &cells[yy as usize * nx + xx as usize] {
+                    let q = placed[k as usize];
+                    let mut ddx = (x - q[0]).abs();
+                    if periodic {
+                        ddx = ddx.min(p.width - ddx);
+                    }
+                    let ddy = y - q[1];
+                    if ddx * ddx + ddy * ddy < SIGMA * SIGMA * (1.0 + 1e-9) {
+                        free = false;
+                        break 'search;
+                    }
+                }
+            }
+        }
+        if free {
+            cells[cy * nx + cx].push(placed.len() as u32);
+            placed.push([x, y]);
+        }
+    }
+    Some(placed)
+}
+
+/// N randomly chosen sites of a triangular lattice with spacing slightly
+/// above σ; an error when the box holds fewer than N sites.
+fn lattice_positions<R: rand::Rng>(
+    p: &Params,
+    fraction: f64,
+    rng: &mut R,
+) -> Result<Vec<[f64; 2]>, InitError> {
+    let spacing = SIGMA * (1.0 + 1e-6);
+    let row_height = spacing * 3f64.sqrt() / 2.0;
+    let (x0, x1) = x_range(p);
+    let periodic = p.sides == SideWalls::Periodic;
+    let (y0, y1) = (RADIUS, p.height - RADIUS);
+    let mut sites = Vec::new();
+    if y1 >= y0 && x1 > x0 {
+        let rows = ((y1 - y0) / row_height).floor() as usize + 1;
+        for row in 0..rows {
+            let y = y0 + row as f64 * row_height;
+            let shift = if row % 2 == 1 { 0.5 * spacing } else { 0.0 };
+            let mut x = x0 + shift;
+            // periodic: the last site must stay a spacing away from the first one's image
+            let x_end = if periodic { x1 - spacing + shift } else { x1 };
+            while x <= x_end + 1e-12 {
+                sites.push([x, y]);
+                x += spacing;
+            }
+        }
+    }
+    if sites.len() < p.n {
+        return Err(InitError::TooDense {
+            n: p.n,
+            width: p.width,
+            height: p.height,
+            fraction,
+            fit: sites.len(),
+        });
+    }
+    // partial Fisher-Yates: the first N of a random permutation
+    for k in 0..p.n {
+        let pick = rng.random_range(k..sites.len());
+        sites.swap(k, pick);
+    }
+    sites.truncate(p.n);
+    Ok(sites)
+}

@@ -1,0 +1,637 @@
+//! The event-driven engine: inelastic hard disks in free flight under gravity,
+//! advanced from one collision to the next.
+//!
+//! The loop (see [`Simulation::run`]) pops the earliest pending event from the
+//! [`Calendar`], checks that it is still valid (a pair event is stale once the
+//! partner has had another collision since it was predicted), moves the
+//! disks involved to the event time, applies the rule (pair, wall or shell
+//! rebuild) and predicts their next events. Disks not involved are not
+//! touched: each stores its state at its own last update time (lazy update).
+//!
+//! Numerical choices, each for a reason:
+//! - x velocities are stored in fixed point (integer multiples of 2⁻⁴⁴), so
+//!   every pair impulse adds to one disk exactly what it takes from the other
+//!   and the total P_x of a periodic channel stays exactly zero;
+//! - roots are cancellation-free ([`flight`]);
+//! - a pair that overlaps by round-off while approaching collides at once,
+//!   one that overlaps while separating is never collided again.
+
+pub mod calendar;
+pub mod flight;
+mod init;
+pub mod neighbors;
+
+use crate::boundary::{HorizontalWall, SideWalls, thermal_normal_speed};
+use crate::collision::impulse;
+use calendar::Calendar;
+use flight::{pair_collision_time_before, time_to_fall, time_to_leave_linear, time_to_rise};
+use neighbors::{NeighborTable, ShellGrid};
+use rand::SeedableRng;
+use rand::rngs::Xoshiro256PlusPlus;
+
+pub use init::InitError;
+
+/// Disk diameter (the unit of length).
+pub const SIGMA: f64 = 1.0;
+const RADIUS: f64 = 0.5 * SIGMA;
+
+/// Fixed-point scale of x velocities: 2⁴⁴ units per unit velocity. That
+/// resolves 6e-14 and holds speeds up to 5e5, far beyond any granular gas.
+const VX_SCALE: f64 = 17_592_186_044_416.0;
+const VX_UNIT: f64 = 1.0 / VX_SCALE;
+
+#[inline(always)]
+fn vx_to_fixed(v: f64) -> i64 {
+    (v * VX_SCALE).round() as i64
+}
+
+/// Everything that defines a system, in the units of MODEL.md (m = σ = 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    pub n: usize,
+    pub width: f64,
+    pub height: f64,
+    /// Gravitational acceleration g along -y (≥ 0).
+    pub gravity: f64,
+    /// Normal restitution r = 1 - 2q.
+    pub restitution: f64,
+    pub bottom: HorizontalWall,
+    pub top: HorizontalWall,
+    pub sides: SideWalls,
+    /// Temperature of the thermal walls and of the initial Maxwellian.
+    pub wall_temperature: f64,
+    /// false: disks pass through each other (ideal gas).
+    pub pair_collisions: bool,
+    /// Half-side of the square neighbour shells, in σ.
+    pub shell: f64,
+    pub seed: u64,
+}
+
+/// One disk, stored as of its own last update time `t` (lazy update).
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(C)]
+pub struct Disk {
+    pub x: f64,
+    pub y: f64,
+    pub vy: f64,
+    pub t: f64,
+    /// x velocity in fixed point (see [`VX_SCALE`]).
+    vxq: i64,
+    /// Number of velocity changes so far: pair events predicted against an
+    /// older count are stale.
+    count: u32,
+}
+
+impl Disk {
+    #[inline(always)]
+    pub fn vx(&self) -> f64 {
+        self.vxq as f64 * VX_UNIT
+    }
+}
+
+/// Position and velocity of one disk at a given time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskState {
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+}
+
+/// What a disk's pending event is: a partner index below N, or one of these.
+const EV_BOTTOM: u32 = u32::MAX - 1;
+const EV_TOP: u32 = u32::MAX - 2;
+const EV_LEFT: u32 = u32::MAX - 3;
+const EV_RIGHT: u32 = u32::MAX - 4;
+const EV_SHELL: u32 = u32::MAX - 5;
+const EV_NONE: u32 = u32::MAX;
+
+/// Running totals of what happened, the energy ledger among them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Counters {
+    pub pair_collisions: u64,
+    pub wall_collisions: u64,
+    /// All events popped from the calendar, stale and shell rebuilds included.
+    pub events: u64,
+    pub stale_events: u64,
+    pub shell_rebuilds: u64,
+    /// Energy that entered through the bottom / top thermal wall.
+    pub injected_bottom: f64,
+    pub injected_top: f64,
+    /// Energy lost in inelastic pair collisions.
+    pub dissipated: f64,
+    /// Vertical momentum given to the disks by the bottom wall and taken by
+    /// the top wall, and horizontal momentum taken by the side walls (their
+    /// time rates are the forces, i.e. the pressures times the wall lengths).
+    pub impulse_bottom: f64,
+    pub impulse_top: f64,
+    pub impulse_sides: f64,
+}
+
+impl Counters {
+    pub fn injected(&self) -> f64 {
+        self.injected_bottom + self.injected_top
+    }
+}
+
+/// Receives the state at uniform sampling times; observers only look.
+pub trait Observer {
+    fn sample(&mut self, sim: &Simulation, time: f64);
+}
+
+impl Observer for () {
+    fn sample(&mut self, _: &Simulation, _: f64) {}
+}
+
+/// When [`Simulation::run`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stop {
+    /// Once this many pair collisions have happened in total.
+    PairCollisions(u64),
+    /// Once this many wall collisions have happened in total.
+    WallCollisions(u64),
+    /// At this simulation time (events after it are not processed).
+    Time(f64),
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RunError {
+    #[error("no event is left to happen at t = {0}: every disk is at rest with nothing to hit")]
+    NoEvents(f64),
+}
+
+pub struct Simulation {
+    params: Params,
+    disks: Vec<Disk>,
+    /// Centre of each disk's square shell.
+    shell_centre: Vec<[f64; 2]>,
+    event_partner: Vec<u32>,
+    event_partner_count: Vec<u32>,
+    calendar: Calendar,
+    grid: ShellGrid,
+    neighbors: NeighborTable,
+    rng: Xoshiro256PlusPlus,
+    now: f64,
+    counters: Counters,
+    initial_energy: f64,
+    sample_interval: f64,
+    samples_taken: u64,
+    // constants derived from params for the hot path
+    half_g: f64,
+    x_lo: f64,
+    x_hi: f64,
+    y_lo: f64,
+    y_hi: f64,
+    periodic: bool,
+}
+
+impl Simulation {
+    /// Builds the initial state (MODEL.md): random non-overlapping positions,
+    /// Maxwellian velocities at the wall temperature, total P_x exactly zero.
+    pub fn new(params: Params) -> Result<Self, InitError> {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
+        let disks = init::initial_disks(&params, &mut rng)?;
+        let n = params.n;
+        let shell = params.shell;
+        let periodic = params.sides == SideWalls::Periodic;
+        let grid = ShellGrid::new(
+            n,
+            params.width,
+            params.height,
+            SIGMA + 2.0 * shell,
+            periodic,
+        );
+        let (x_lo, x_hi) = if periodic {
+            (0.0, params.width)
+        } else {
+            (RADIUS, params.width - RADIUS)
+        };
+        let mut sim = Simulation {
+            half_g: 0.5 * params.gravity,
+            x_lo,
+            x_hi,
+            y_lo: RADIUS,
+            y_hi: params.height - RADIUS,
+            periodic,
+            shell_centre: vec![[0.0; 2]; n],
+            event_partner: vec![EV_NONE; n],
+            event_partner_count: vec![0; n],
+            calendar: Calendar::new(n),
+            grid,
+            neighbors: NeighborTable::new(n, 16),
+            rng,
+            now: 0.0,
+            counters: Counters::default(),
+            initial_energy: 0.0,
+            sample_interval: f64::INFINITY,
+            samples_taken: 0,
+            disks,
+            params,
+        };
+        for i in 0..n {
+            sim.rebuild_shell(i);
+        }
+        for i in 0..n {
+            sim.predict(i);
+        }
+        sim.initial_energy = sim.total_energy();
+        Ok(sim)
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    pub fn time(&self) -> f64 {
+        self.now
+    }
+    pub fn counters(&self) -> &Counters {
+        &self.counters
+    }
+    pub fn initial_energy(&self) -> f64 {
+        self.initial_energy
+    }
+    pub fn n(&self) -> usize {
+        self.disks.len()
+    }
+
+    /// Sample the state every `interval` time units from now on (observers
+    /// get [`Observer::sample`] at t = k · interval).
+    pub fn set_sample_interval(&mut self, interval: f64) {
+        self.sample_interval = interval;
+        self.samples_taken = (self.now / interval).floor() as u64 + 1;
+    }
+
+    /// Disk i's position (x wrapped into [0, W) when periodic) and velocity
+    /// at time `t` ≥ its last update, without changing anything.
+    #[inline]
+    pub fn state_at(&self, i: usize, t: f64) -> DiskState {
+        let d = &self.disks[i];
+        let dt = t - d.t;
+        let mut x = d.x + d.vx() * dt;
+        if self.periodic {
+            x = x.rem_euclid(self.params.width);
+        }
+        DiskState {
+            x,
+            y: d.y + (d.vy - self.half_g * dt) * dt,
+            vx: d.vx(),
+            vy: d.vy - self.params.gravity * dt,
+        }
+    }
+
+    /// Total energy Σ (v²/2 + g y) at the current time.
+    pub fn total_energy(&self) -> f64 {
+        (0..self.n())
+            .map(|i| {
+                let s = self.state_at(i, self.now);
+                0.5 * (s.vx * s.vx + s.vy * s.vy) + self.params.gravity * s.y
+            })
+            .sum()
+    }
+
+    /// Mean kinetic temperature Σ v² / 2N (per degree of freedom, m = 1).
+    pub fn kinetic_temperature(&self) -> f64 {
+        let kinetic: f64 = (0..self.n())
+            .map(|i| {
+                let s = self.state_at(i, self.now);
+                s.vx * s.vx + s.vy * s.vy
+            })
+            .sum();
+        kinetic / (2 * self.n()) as f64
+    }
+
+    /// Total horizontal momentum in the fixed-point units of the engine, exact.
+    pub fn momentum_x_exact(&self) -> i128 {
+        self.disks.iter().map(|d| d.vxq as i128).sum()
+    }
+
+    /// Total horizontal momentum (m = 1).
+    pub fn momentum_x(&self) -> f64 {
+        self.momentum_x_exact() as f64 * VX_UNIT
+    }
+
+    /// |E - E0 - injected + dissipated| / |E0|: zero up to round-off.
+    pub fn ledger_error(&self) -> f64 {
+        let c = &self.counters;
+        (self.total_energy() - self.initial_energy - c.injected() + c.dissipated).abs()
+            / self.initial_energy.abs()
+    }
+
+    /// Smallest centre-to-centre distance among near pairs, now, in σ
+    /// (pairs further apart than a shell cell are not looked at).
+    pub fn min_distance(&self) -> f64 {
+        let mut best = f64::INFINITY;
+        let states: Vec<DiskState> = (0..self.n()).map(|i| self.state_at(i, self.now)).collect();
+        for i in 0..self.n() {
+            let c = self.shell_centre[i];
+            self.grid
+                .for_each_around(self.grid.cell_at(c[0], c[1]), |k| {
+                    if k > i {
+                        let mut dx = states[i].x - states[k].x;
+                        if self.periodic {
+                            dx -= self.params.width * (dx / self.params.width).round();
+                        }
+                        let dy = states[i].y - states[k].y;
+                        best = best.min((dx * dx + dy * dy).sqrt());
+                    }
+                });
+        }
+        best
+    }
+
+    /// Mean length of the neighbour lists (a cost indicator for benchmarks).
+    pub fn mean_neighbors(&self) -> f64 {
+        (0..self.n())
+            .map(|i| self.neighbors.of(i).len())
+            .sum::<usize>() as f64
+            / self.n() as f64
+    }
+
+    /// Advance until `stop`, calling the observer at every sampling time.
+    pub fn run<O: Observer>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
+        loop {
+            let done = match stop {
+                Stop::PairCollisions(n) => self.counters.pair_collisions >= n,
+                Stop::WallCollisions(n) => self.counters.wall_collisions >= n,
+                Stop::Time(_) => false,
+            };
+            if done {
+                return Ok(());
+            }
+            let (t, i) = self.calendar.next();
+            if let Stop::Time(t_stop) = stop
+                && t > t_stop
+            {
+                self.sample_until(t_stop, observer);
+                self.now = self.now.max(t_stop);
+                return Ok(());
+            }
+            if !t.is_finite() {
+                return Err(RunError::NoEvents(self.now));
+            }
+            self.sample_until(t, observer);
+            self.now = t;
+            self.handle(i);
+        }
+    }
+
+    #[inline(always)]
+    fn sample_until<O: Observer>(&mut self, t: f64, observer: &mut O) {
+        loop {
+            let ts = self.samples_taken as f64 * self.sample_interval;
+            if ts > t {
+                return;
+            }
+            observer.sample(self, ts);
+            self.samples_taken += 1;
+        }
+    }
+
+    #[inline(always)]
+    fn handle(&mut self, i: usize) {
+        self.counters.events += 1;
+        let partner = self.event_partner[i];
+        if (partner as usize) < self.disks.len() {
+            let j = partner as usize;
+            if self.disks[j].count == self.event_partner_count[i] {
+                self.collide(i, j);
+            } else {
+                self.counters.stale_events += 1;
+                self.advance(i);
+                self.predict(i);
+            }
+            return;
+        }
+        self.advance(i);
+        match partner {
+            EV_SHELL => {
+                self.counters.shell_rebuilds += 1;
+                self.rebuild_shell(i);
+            }
+            EV_BOTTOM => self.hit_horizontal_wall(i, true),
+            EV_TOP => self.hit_horizontal_wall(i, false),
+            EV_LEFT | EV_RIGHT => {
+                let d = &mut self.disks[i];
+                d.x = if partner == EV_LEFT {
+                    self.x_lo
+                } else {
+                    self.x_hi
+                };
+                self.counters.impulse_sides += 2.0 * d.vx().abs();
+                d.vxq = -d.vxq;
+                d.count = d.count.wrapping_add(1);
+                self.counters.wall_collisions += 1;
+            }
+            _ => {}
+        }
+        self.predict(i);
+    }
+
+    fn hit_horizontal_wall(&mut self, i: usize, bottom: bool) {
+        let (kind, level) = if bottom {
+            (self.params.bottom, self.y_lo)
+        } else {
+            (self.params.top, self.y_hi)
+        };
+        let d = &mut self.disks[i];
+        d.y = level;
+        let before = d.vy;
+        let after = match kind {
+            HorizontalWall::Elastic => -before,
+            HorizontalWall::Thermal => {
+                let v = thermal_normal_speed(self.params.wall_temperature, &mut self.rng);
+                if bottom { v } else { -v }
+            }
+        };
+        d.vy = after;
+        d.count = d.count.wrapping_add(1);
+        let gained = 0.5 * (after * after - before * before);
+        let c = &mut self.counters;
+        c.wall_collisions += 1;
+        if bottom {
+            c.impulse_bottom += after - before;
+            if kind == HorizontalWall::Thermal {
+                c.injected_bottom += gained;
+            }
+        } else {
+            c.impulse_top += before - after;
+            if kind == HorizontalWall::Thermal {
+                c.injected_top += gained;
+            }
+        }
+    }
+
+    /// Moves disk i to the current time along its trajectory.
+    #[inline(always)]
+    fn advance(&mut self, i: usize) {
+        let now = self.now;
+        let g = self.params.gravity;
+        let half_g = self.half_g;
+        let d = &mut self.disks[i];
+        let dt = now - d.t;
+        d.x += d.vx() * dt;
+        d.y += (d.vy - half_g * dt) * dt;
+        d.vy -= g * dt;
+        d.t = now;
+    }
+
+    /// x offset of disk j's image nearest to disk i (0 unless periodic).
+    #[inline(always)]
+    fn image_offset(&self, i: usize, j: usize) -> f64 {
+        if !self.periodic {
+            return 0.0;
+        }
+        let w = self.params.width;
+        let d = self.shell_centre[i][0] - self.shell_centre[j][0];
+        if d > 0.5 * w {
+            w
+        } else if d < -0.5 * w {
+            -w
+        } else {
+            0.0
+        }
+    }
+
+    fn collide(&mut self, i: usize, j: usize) {
+        self.advance(i);
+        self.advance(j);
+        let offset = self.image_offset(i, j);
+        let (a, b) = (self.disks[i], self.disks[j]);
+        let dx = a.x - b.x - offset;
+        let dy = a.y - b.y;
+        let inv = 1.0 / (dx * dx + dy * dy).sqrt();
+        let (nx, ny) = (dx * inv, dy * inv);
+        let (vxa, vxb) = (a.vx(), b.vx());
+        let vn = (vxa - vxb) * nx + (a.vy - b.vy) * ny;
+        let kinetic_before = vxa * vxa + a.vy * a.vy + vxb * vxb + b.vy * b.vy;
+        let (jx, jy) = impulse(vn, nx, ny, self.params.restitution);
+        let jxq = vx_to_fixed(jx);
+        {
+            let a = &mut self.disks[i];
+            a.vxq += jxq;
+            a.vy += jy;
+            a.count = a.count.wrapping_add(1);
+        }
+        {
+            let b = &mut self.disks[j];
+            b.vxq -= jxq;
+            b.vy -= jy;
+            b.count = b.count.wrapping_add(1);
+        }
+        let (a, b) = (&self.disks[i], &self.disks[j]);
+        let kinetic_after = a.vx() * a.vx() + a.vy * a.vy + b.vx() * b.vx() + b.vy * b.vy;
+        self.counters.dissipated += 0.5 * (kinetic_before - kinetic_after);
+        self.counters.pair_collisions += 1;
+        self.predict(i);
+        self.predict(j);
+    }
+
+    /// Gives disk i a new shell centred on where it is now, and refreshes
+    /// the neighbour lists on both sides.
+    fn rebuild_shell(&mut self, i: usize) {
+        if self.periodic {
+            let w = self.params.width;
+            let d = &mut self.disks[i];
+            if d.x >= w {
+                d.x -= w;
+            } else if d.x < 0.0 {
+                d.x += w;
+            }
+        }
+        let d = self.disks[i];
+        if self.grid.contains(i) {
+            self.grid.remove(i);
+        }
+        self.shell_centre[i] = [d.x, d.y];
+        let cell = self.grid.cell_at(d.x, d.y);
+        self.grid.insert(i, cell);
+        if !self.params.pair_collisions {
+            return;
+        }
+        self.neighbors.detach(i);
+        let reach = 2.0 * self.params.shell;
+        let w = self.params.width;
+        let periodic = self.periodic;
+        let centres = &self.shell_centre;
+        let neighbors = &mut self.neighbors;
+        let c = centres[i];
+        // two centres each within `shell` of a square's middle can be within σ
+        // only if the gap between the squares grown by 2·shell is below σ
+        let limit = SIGMA * SIGMA * (1.0 + 1e-9);
+        self.grid.for_each_around(cell, |k| {
+            if k == i {
+                return;
+            }
+            let mut dx = (c[0] - centres[k][0]).abs();
+            if periodic && dx > 0.5 * w {
+                dx = w - dx;
+            }
+            let ex = (dx - reach).max(0.0);
+            let ey = ((c[1] - centres[k][1]).abs() - reach).max(0.0);
+            if ex * ex + ey * ey < limit {
+                neighbors.push(i, k as u32);
+                neighbors.push(k, i as u32);
+            }
+        });
+    }
+
+    /// Finds disk i's next event (disk i must be at the current time).
+    fn predict(&mut self, i: usize) {
+        let now = self.now;
+        let d = self.disks[i];
+        let vx = d.vx();
+        let g = self.params.gravity;
+
+        // the bottom and top walls
+        let mut best_t = time_to_fall(d.y - self.y_lo, d.vy, g);
+        let mut best = EV_BOTTOM;
+        let t_top = time_to_rise(self.y_hi - d.y, d.vy, g);
+        if t_top < best_t {
+            best_t = t_top;
+            best = EV_TOP;
+        }
+        if !self.periodic {
+            let t = time_to_leave_linear(d.x, vx, self.x_lo, self.x_hi);
+            if t < best_t {
+                best_t = t;
+                best = if vx > 0.0 { EV_RIGHT } else { EV_LEFT };
+            }
+        }
+
+        // leaving the shell
+        let s = self.params.shell;
+        let c = self.shell_centre[i];
+        let t_shell = time_to_leave_linear(d.x, vx, c[0] - s, c[0] + s)
+            .min(time_to_rise(c[1] + s - d.y, d.vy, g))
+            .min(time_to_fall(d.y - (c[1] - s), d.vy, g));
+        if t_shell < best_t {
+            best_t = t_shell;
+            best = EV_SHELL;
+        }
+
+        // pair collisions with the neighbours, all brought to the current time
+        let mut partner_count = 0;
+        if self.params.pair_collisions {
+            let half_g = self.half_g;
+            for &j in self.neighbors.of(i) {
+                let j = j as usize;
+                let o = &self.disks[j];
+                let dt = now - o.t;
+                let ovx = o.vx();
+                let dx = d.x - (o.x + ovx * dt) - self.image_offset(i, j);
+                let dy = d.y - (o.y + (o.vy - half_g * dt) * dt);
+                let dvx = vx - ovx;
+                let dvy = d.vy - (o.vy - g * dt);
+                let t = pair_collision_time_before(dx, dy, dvx, dvy, SIGMA * SIGMA, best_t);
+                if t < best_t {
+                    best_t = t;
+                    best = j as u32;
+                    partner_count = o.count;
+                }
+            }
+        }
+        self.event_partner[i] = best;
+        self.event_partner_count[i] = partner_count;
+        self.calendar.set(i, now + best_t);
+    }
+}

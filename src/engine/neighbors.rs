@@ -1,0 +1,239 @@
+//! Neighbour lists with square shells: the engine's substitute for cell
+//! crossings.
+//!
+//! Each disk owns a "shell": the square of half-side `s` around the point
+//! where its centre was when the shell was last built. While the centre stays
+//! inside, it can only touch disks whose shells come within σ of its own, so
+//! those are its neighbours, and pair predictions look at them alone. A disk
+//! leaving its square is an event (linear in x, a parabola in y) that builds
+//! a new shell and refreshes the lists on both sides. Shell centres sit in a
+//! grid of cells of side ≥ σ + 2s, touched only at rebuilds, so the event
+//! loop has no cell-crossing events at all (in a 1σ cell list those are
+//! about 70% of events). This is the square-shell variant of the
+//! neighbour-list EDMD of Smallenburg and of Isobe's exclusive grid.
+
+/// Shell centres binned in a grid of cells, each with its precomputed list of
+/// (distinct) neighbouring cells, 3 × 3 around it with x wrapping when periodic.
+#[derive(Clone, Debug)]
+pub struct ShellGrid {
+    nx: usize,
+    ny: usize,
+    cell_w: f64,
+    cell_h: f64,
+    head: Vec<u32>,
+    next: Vec<u32>,
+    prev: Vec<u32>,
+    cell_of: Vec<u32>,
+    around: Vec<[u32; 9]>,
+    around_len: Vec<u8>,
+}
+
+pub const NONE: u32 = u32::MAX;
+
+impl ShellGrid {
+    pub fn new(n: usize, width: f64, height: f64, min_side: f64, periodic_x: bool) -> Self {
+        let nx = ((width / min_side).floor() as usize).max(1);
+        let ny = ((height / min_side).floor() as usize).max(1);
+        let mut around = vec![[NONE; 9]; nx * ny];
+        let mut around_len = vec![0u8; nx * ny];
+        for cy in 0..ny {
+            for cx in 0..nx {
+                let c = cy * nx + cx;
+                let mut list: Vec<u32> = Vec::with_capacity(9);
+                for dy in -1i64..=1 {
+                    let yy = cy as i64 + dy;
+                    if yy < 0 || yy >= ny as i64 {
+                        continue;
+                    }
+                    for dx in -1i64..=1 {
+                        let mut xx = cx as i64 + dx;
+                        if periodic_x {
+                            xx = xx.rem_euclid(nx as i64);
+                        } else if xx < 0 || xx >= nx as i64 {
+                            continue;
+                        }
+                        let k = (yy as usize * nx + xx as usize) as u32;
+                        if !list.contains(&k) {
+                            list.push(k);
+                        }
+                    }
+                }
+                around_len[c] = list.len() as u8;
+                around[c][..list.len()].copy_from_slice(&list);
+            }
+        }
+        ShellGrid {
+            nx,
+            ny,
+            cell_w: width / nx as f64,
+            cell_h: height / ny as f64,
+            head: vec![NONE; nx * ny],
+            next: vec![NONE; n],
+            prev: vec![NONE; n],
+            cell_of: vec![NONE; n],
+            around,
+            around_len,
+        }
+    }
+
+    #[inline]
+    pub fn cell_at(&self, x: f64, y: f64) -> usize {
+        let cx = ((x / self.cell_w) as isize).clamp(0, self.nx as isize - 1) as usize;
+        let cy = ((y / self.cell_h) as isize).clamp(0, self.ny as isize - 1) as usize;
+        cy * self.nx + cx
+    }
+
+    pub fn cells(&self) -> (usize, usize) {
+        (self.nx, self.ny)
+    }
+
+    #[inline]
+    pub fn contains(&self, i: usize) -> bool {
+        self.cell_of[i] != NONE
+    }
+
+    #[inline]
+    pub fn insert(&mut self, i: usize, cell: usize) {
+        let h = self.head[cell];
+        self.next[i] = h;
+        self.prev[i] = NONE;
+        if h != NONE {
+            self.prev[h as usize] = i as u32;
+        }
+        self.head[cell] = i as u32;
+        self.cell_of[i] = cell as u32;
+    }
+
+    #[inline]
+    pub fn remove(&mut self, i: usize) {
+        let cell = self.cell_of[i] as usize;
+        let (p, n) = (self.prev[i], self.next[i]);
+        if p != NONE {
+            self.next[p as usize] = n;
+        } else {
+            self.head[cell] = n;
+        }
+        if n != NONE {
+            self.prev[n as usize] = p;
+        }
+        self.cell_of[i] = NONE;
+    }
+
+    /// Calls `f` for every particle whose shell centre lies in a cell around `cell`.
+    #[inline]
+    pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(usize)) {
+        let len = self.around_len[cell] as usize;
+        for &c in &self.around[cell][..len] {
+            let mut k = self.head[c as usize];
+            while k != NONE {
+                f(k as usize);
+                k = self.next[k as usize];
+            }
+        }
+    }
+}
+
+/// Symmetric neighbour lists in one flat array with a fixed stride, grown
+/// (rarely, never in steady state) when a disk gains more neighbours than fit.
+#[derive(Clone, Debug)]
+pub struct NeighborTable {
+    stride: usize,
+    len: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl NeighborTable {
+    pub fn new(n: usize, stride: usize) -> Self {
+        NeighborTable {
+            stride,
+            len: vec![0; n],
+            items: vec![0; n * stride],
+        }
+    }
+
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> &[u32] {
+        let start = i * self.stride;
+        &self.items[start..start + self.len[i] as usize]
+    }
+
+    #[inline]
+    pub fn push(&mut self, i: usize, j: u32) {
+        if self.len[i] as usize == self.stride {
+            self.grow();
+        }
+        self.items[i * self.stride + self.len[i] as usize] = j;
+        self.len[i] += 1;
+    }
+
+    /// Removes j from i's list (order within a list is not kept).
+    #[inline]
+    pub fn remove(&mut self, i: usize, j: u32) {
+        let start = i * self.stride;
+        let len = self.len[i] as usize;
+        let list = &mut self.items[start..start + len];
+        if let Some(pos) = list.iter().position(|&k| k == j) {
+            list[pos] = list[len - 1];
+            self.len[i] -= 1;
+        }
+    }
+
+    /// Removes i from the lists of all its neighbours and empties its own.
+    #[inline]
+    pub fn detach(&mut self, i: usize) {
+        let start = i * self.stride;
+        for k in 0..self.len[i] as usize {
+            let j = self.items[start + k];
+            self.remove(j as usize, i as u32);
+        }
+        self.len[i] = 0;
+    }
+
+    fn grow(&mut self) {
+        let n = self.len.len();
+        let stride = self.stride * 2;
+        let mut items = vec![0; n * stride];
+        for i in 0..n {
+            let len = self.len[i] as usize;
+            items[i * stride..i * stride + len].copy_from_slice(self.of(i));
+        }
+        self.items = items;
+        self.stride = stride;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn table_grows_and_removes() {
+        let mut t = NeighborTable::new(3, 2);
+        for j in 0..5 {
+            t.push(1, j);
+        }
+        t.push(0, 9);
+        assert_eq!(t.of(1).len(), 5);
+        assert_eq!(t.of(0), &[9]);
+        t.remove(1, 2);
+        let mut l = t.of(1).to_vec();
+        l.sort();
+        assert_eq!(l, vec![0, 1, 3, 4]);
+    }
+
+    #[test]
+    fn grid_finds_neighbours_across_the_periodic_seam() {
+        let mut g = ShellGrid::new(4, 10.0, 10.0, 2.0, true);
+        g.insert(0, g.cell_at(0.5, 5.0));
+        g.insert(1, g.cell_at(9.5, 5.0));
+        g.insert(2, g.cell_at(5.0, 5.0));
+        let mut seen = vec![];
+        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
+        seen.sort();
+        assert_eq!(seen, vec![0, 1]);
+        g.remove(1);
+        seen.clear();
+        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
+        assert_eq!(seen, vec![0]);
+    }
+}

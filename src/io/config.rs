@@ -1,0 +1,574 @@
+//! The run configuration: TOML in, validated, and turned into engine
+//! parameters. Every key has a default (the paper's case, MODEL.md); unknown
+//! keys, wrong types and bad values are errors that name the key, and the
+//! file, line and column when the key came from a file.
+
+use crate::boundary::{HorizontalWall, SideWalls};
+use crate::collision::restitution_from_q;
+use crate::engine::Params;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::Path;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    pub system: SystemConfig,
+    pub walls: WallsConfig,
+    pub collisions: CollisionsConfig,
+    pub run: RunConfig,
+    pub measure: MeasureConfig,
+    pub engine: EngineConfig,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SystemConfig {
+    /// Number of disks.
+    pub n: i64,
+    /// N π σ² / (4 W L).
+    pub area_fraction: f64,
+    /// Width / height.
+    pub aspect_ratio: f64,
+    /// Fr = m g L / T_base; 0 turns gravity off.
+    pub froude: f64,
+}
+
+impl Default for SystemConfig {
+    fn default() -> Self {
+        SystemConfig {
+            n: 2300,
+            area_fraction: 0.18,
+            aspect_ratio: 1.0,
+            froude: 0.1,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WallsConfig {
+    pub bottom: HorizontalWall,
+    pub top: HorizontalWall,
+    pub sides: SideWalls,
+    /// Temperature of the thermal walls (and of the initial velocities).
+    pub temperature: f64,
+}
+
+impl Default for WallsConfig {
+    fn default() -> Self {
+        WallsConfig {
+            bottom: HorizontalWall::Thermal,
+            top: HorizontalWall::Elastic,
+            sides: SideWalls::Elastic,
+            temperature: 1.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CollisionsConfig {
+    /// The paper's control parameter q·N (give this or `q`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub qn: Option<f64>,
+    /// Dissipation q = (1 - r)/2 (give this or `qn`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub q: Option<f64>,
+    /// false: disks pass through each other (ideal gas).
+    pub pairs: bool,
+}
+
+impl Default for CollisionsConfig {
+    fn default() -> Self {
+        CollisionsConfig {
+            qn: None,
+            q: None,
+            pairs: true,
+        }
+    }
+}
+
+/// qN of the paper's default case.
+pub const DEFAULT_QN: f64 = 20.0;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    pub seed: u64,
+    /// Collisions per particle in one cycle (c = 2 · pair collisions / N).
+    pub cycle: f64,
+    /// Cycles run before measuring, to reach the steady state.
+    pub warmup_cycles: u64,
+    /// Cycles measured.
+    pub cycles: u64,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            seed: 1,
+            cycle: 250.0,
+            warmup_cycles: 20,
+            cycles: 100,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MeasureConfig {
+    /// Time between samples of the fields (uniform in time, never at events).
+    /// The default, 0.5, is about half the mean free time of the paper's gas
+    /// at T = 1.
+    pub sample_interval: f64,
+}
+
+impl Default for MeasureConfig {
+    fn default() -> Self {
+        MeasureConfig {
+            sample_interval: 0.5,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EngineConfig {
+    /// Half-side of the square neighbour shells in σ: a speed knob only, the
+    /// trajectory does not depend on it beyond round-off.
+    pub shell: f64,
+}
+
+impl Default for EngineConfig {
+    fn default() -> Self {
+        EngineConfig { shell: 0.8 }
+    }
+}
+
+/// A configuration problem, with where it comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConfigError {
+    /// "file.toml:3:5", "--set system.n=..", or empty.
+    pub origin: String,
+    /// Dotted key, e.g. "system.n"; empty for syntax errors.
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut parts = vec![];
+        if !self.origin.is_empty() {
+            parts.push(self.origin.clone());
+        }
+        if !self.key.is_empty() {
+            parts.push(format!("`{}`", self.key));
+        }
+        parts.push(self.message.clone());
+        write!(f, "{}", parts.join(": "))
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// Geometry and parameters that follow from a config.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Resolved {
+    pub params: Params,
+    pub q: f64,
+    pub qn: f64,
+}
+
+impl Config {
+    /// Reads a config from TOML text (`name` is used in messages) and applies
+    /// `--set key=value` overrides.
+    pub fn from_toml(text: &str, name: &str, overrides: &[String]) -> Result<Config, ConfigError> {
+        let de = toml::Deserializer::parse(text).map_err(|e| toml_error(text, name, e))?;
+        let config: Config = serde_path_to_error::deserialize(de).map_err(|e| {
+            let key = e.path().to_string();
+            let inner = e.into_inner();
+            let mut err = toml_error(text, name, inner);
+            err.key = if key == "." { String::new() } else { key };
+            err
+        })?;
+        if overrides.is_empty() {
+            config.validate().map_err(|mut e| {
+                e.origin = locate(text, name, &e.key);
+                e
+            })?;
+            return Ok(config);
+        }
+        let mut table: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, name, e))?;
+        for o in overrides {
+            apply_override(&mut table, o)?;
+        }
+        let overridden: Config = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| {
+                let key = e.path().to_string();
+                let origin = overrides
+                    .iter()
+                    .rev()
+                    .find(|o| o.split('=').next().map(str::trim) == Some(key.as_str()))
+                    .map(|o| format!("--set {o}"))
+                    .unwrap_or_else(|| "--set".into());
+                ConfigError {
+                    origin,
+                    key,
+                    message: first_line(&e.into_inner().to_string()),
+                }
+            })?;
+        overridden.validate().map_err(|mut e| {
+            e.origin = match overrides
+                .iter()
+                .rev()
+                .find(|o| o.split('=').next().map(str::trim) == Some(&e.key))
+            {
+                Some(o) => format!("--set {o}"),
+                None => locate(text, name, &e.key),
+            };
+            e
+        })?;
+        Ok(overridden)
+    }
+
+    /// Reads a config file, or the built-in default when `path` is None.
+    pub fn load(path: Option<&Path>, overrides: &[String]) -> Result<Config, ConfigError> {
+        match path {
+            None => Config::from_toml("", "", overrides),
+            Some(p) => {
+                let name = p.display().to_string();
+                let text = std::fs::read_to_string(p).map_err(|e| ConfigError {
+                    origin: name.clone(),
+                    key: String::new(),
+                    message: format!("cannot read the config file: {e}"),
+                })?;
+                Config::from_toml(&text, &name, overrides)
+            }
+        }
+    }
+
+    /// The config as TOML, with every key written out.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a config always serializes")
+    }
+
+    /// qN and q from whichever of the two was given (qN = 20 when neither).
+    pub fn dissipation(&self) -> (f64, f64) {
+        let n = self.system.n as f64;
+        match (self.collisions.qn, self.collisions.q) {
+            (Some(qn), _) => (qn / n, qn),
+            (None, Some(q)) => (q, q * n),
+            (None, None) => (DEFAULT_QN / n, DEFAULT_QN),
+        }
+    }
+
+    /// Height of the box: N π / 4 = φ W L with W = aspect · L.
+    pub fn height(&self) -> f64 {
+        let s = &self.system;
+        (s.n as f64 * std::f64::consts::PI / (4.0 * s.area_fraction * s.aspect_ratio)).sqrt()
+    }
+
+    pub fn width(&self) -> f64 {
+        self.system.aspect_ratio * self.height()
+    }
+
+    pub fn resolve(&self) -> Resolved {
+        let (q, qn) = self.dissipation();
+        let height = self.height();
+        let params = Params {
+            n: self.system.n as usize,
+            width: self.width(),
+            height,
+            gravity: self.system.froude * self.walls.temperature / height,
+            restitution: restitution_from_q(q),
+            bottom: self.walls.bottom,
+            top: self.walls.top,
+            sides: self.walls.sides,
+            wall_temperature: self.walls.temperature,
+            pair_collisions: self.collisions.pairs,
+            shell: self.engine.shell,
+            seed: self.run.seed,
+        };
+        Resolved { params, q, qn }
+    }
+
+    /// Checks every value; the first problem found names its key.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |key: &str, message: String| {
+            Err(ConfigError {
+                origin: String::new(),
+                key: key.into(),
+                message,
+            })
+        };
+        let finite = |key: &str, v: f64| -> Result<(), ConfigError> {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                bad(key, format!("must be a finite number (got {v})"))
+            }
+        };
+        let s = &self.system;
+        if s.n < 1 {
+            return bad("system.n", format!("must be at least 1 (got {})", s.n));
+        }
+        if s.n > 200_000_000 {
+            return bad(
+                "system.n",
+                format!(
+                    "is too large for one machine (got {}, at most 200000000)",
+                    s.n
+                ),
+            );
+        }
+        finite("system.area_fraction", s.area_fraction)?;
+        // 0.9069 is the close packing of disks: nothing denser exists
+        if !(s.area_fraction > 0.0 && s.area_fraction < 0.9069) {
+            return bad(
+                "system.area_fraction",
+                format!(
+                    "must be in (0, 0.9069), the close-packing limit (got {})",
+                    s.area_fraction
+                ),
+            );
+        }
+        finite("system.aspect_ratio", s.aspect_ratio)?;
+        if s.aspect_ratio <= 0.0 {
+            return bad(
+                "system.aspect_ratio",
+                format!("must be positive (got {})", s.aspect_ratio),
+            );
+        }
+        finite("system.froude", s.froude)?;
+        if s.froude < 0.0 {
+            return bad(
+                "system.froude",
+                format!("must be 0 (no gravity) or positive (got {})", s.froude),
+            );
+        }
+        finite("walls.temperature", self.walls.temperature)?;
+        if self.walls.temperature <= 0.0 {
+            return bad(
+                "walls.temperature",
+                format!("must be positive (got {})", self.walls.temperature),
+            );
+        }
+        let c = &self.collisions;
+        if c.q.is_some() && c.qn.is_some() {
+            return bad(
+                "collisions.q",
+                "give one of collisions.q and collisions.qn, not both".into(),
+            );
+        }
+        if let Some(qn) = c.qn {
+            finite("collisions.qn", qn)?;
+            if !(qn >= 0.0 && qn < 0.5 * s.n as f64) {
+                return bad(
+                    "collisions.qn",
+                    format!(
+                        "must be in [0, N/2) so that q is in [0, 0.5) (got {qn} with N = {})",
+                        s.n
+                    ),
+                );
+            }
+        }
+        if let Some(q) = c.q {
+            finite("collisions.q", q)?;
+            if !(0.0..0.5).contains(&q) {
+                return bad(
+                    "collisions.q",
+                    format!(
+                        "must be in [0, 0.5): the restitution 1 - 2q must be in (0, 1] (got {q})"
+                    ),
+                );
+            }
+        }
+        let r = &self.run;
+        finite("run.cycle", r.cycle)?;
+        if r.cycle <= 0.0 {
+            return bad("run.cycle", format!("must be positive (got {})", r.cycle));
+        }
+        if r.cycles < 1 {
+            return bad("run.cycles", "must be at least 1".into());
+        }
+        finite("measure.sample_interval", self.measure.sample_interval)?;
+        if self.measure.sample_interval <= 0.0 {
+            return bad(
+                "measure.sample_interval",
+                format!("must be positive (got {})", self.measure.sample_interval),
+            );
+        }
+        finite("engine.shell", self.engine.shell)?;
+        if !(self.engine.shell >= 0.05 && self.engine.shell <= 10.0) {
+            return bad(
+                "engine.shell",
+                format!("must be in [0.05, 10] σ (got {})", self.engine.shell),
+            );
+        }
+        // the box must hold a disk, and a periodic channel at least three
+        // shell cells across so that every pair has one nearest image
+        let (w, h) = (self.width(), self.height());
+        if h < 1.0 || w < 1.0 {
+            return bad(
+                "system.n",
+                format!(
+                    "gives a box of {w:.3} x {h:.3}, smaller than one disk: raise system.n or lower system.area_fraction"
+                ),
+            );
+        }
+        if self.walls.sides == SideWalls::Periodic && w < 3.0 * (1.0 + 2.0 * self.engine.shell) {
+            return bad(
+                "walls.sides",
+                format!(
+                    "periodic sides need a box at least {:.2} wide (3 neighbour cells), this one is {w:.3}: raise system.n or system.aspect_ratio",
+                    3.0 * (1.0 + 2.0 * self.engine.shell)
+                ),
+            );
+        }
+        Ok(())
+    }
+}
+
+fn first_line(s: &str) -> String {
+    s.lines().next().unwrap_or("").trim().to_string()
+}
+
+/// Turns a toml error into "file:line:col" and its message.
+fn toml_error(text: &str, name: &str, e: toml::de::Error) -> ConfigError {
+    let origin = match e.span() {
+        Some(span) => {
+            let (line, col) = line_col(text, span.start);
+            format!("{name}:{line}:{col}")
+        }
+        None => name.to_string(),
+    };
+    ConfigError {
+        origin,
+        key: String::new(),
+        message: e.message().trim().to_string(),
+    }
+}
+
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}
+
+/// "file:line:col" of a dotted key's value in the file, or just the file name.
+fn locate(text: &str, name: &str, key: &str) -> String {
+    let Ok(root) = toml::de::DeTable::parse(text) else {
+        return name.to_string();
+    };
+    let mut table = root.get_ref();
+    let parts: Vec<&str> = key.split('.').collect();
+    for (k, part) in parts.iter().enumerate() {
+        let Some((_, value)) = table
+            .iter()
+            .find(|(key, _)| key.get_ref().as_ref() == *part)
+        else {
+            return name.to_string();
+        };
+        if k + 1 == parts.len() {
+            let (line, col) = line_col(text, value.span().start);
+            return format!("{name}:{line}:{col}");
+        }
+        match value.get_ref() {
+            toml::de::DeValue::Table(t) => table = t,
+            _ => return name.to_string(),
+        }
+    }
+    name.to_string()
+}
+
+/// Applies one `section.key=value` override; the value is read as TOML, a
+/// bare word as a string.
+fn apply_override(table: &mut toml::Table, spec: &str) -> Result<(), ConfigError> {
+    let err = |message: String| ConfigError {
+        origin: format!("--set {spec}"),
+        key: String::new(),
+        message,
+    };
+    let Some((key, raw)) = spec.split_once('=') else {
+        return Err(err("expected section.key=value".into()));
+    };
+    let key = key.trim();
+    let raw = raw.trim();
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(err(format!("`{key}` is not a dotted key like system.n")));
+    }
+    let value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t.remove("v").expect("parsed v"),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let mut current = table;
+    for part in &parts[..parts.len() - 1] {
+        let entry = current
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        current = match entry {
+            toml::Value::Table(t) => t,
+            _ => return Err(err(format!("`{part}` is a value, not a section"))),
+        };
+    }
+    current.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_the_papers_case() {
+        let c = Config::load(None, &[]).unwrap();
+        let r = c.resolve();
+        assert_eq!(r.params.n, 2300);
+        assert!((r.params.height - 100.178).abs() < 1e-3);
+        assert!((r.params.gravity - 9.98e-4).abs() < 1e-6);
+        assert_eq!(r.qn, 20.0);
+    }
+
+    #[test]
+    fn overrides_are_read_as_toml_or_bare_words() {
+        let sets = [
+            "collisions.qn=8",
+            "walls.sides=periodic",
+            "collisions.pairs=false",
+            "run.cycles = 5",
+        ];
+        let c = Config::from_toml("", "", &sets.map(String::from)).unwrap();
+        assert_eq!(c.collisions.qn, Some(8.0));
+        assert_eq!(c.walls.sides, SideWalls::Periodic);
+        assert!(!c.collisions.pairs);
+        assert_eq!(c.run.cycles, 5);
+    }
+
+    #[test]
+    fn resolved_config_round_trips() {
+        let c = Config::from_toml("[collisions]\nq = 0.01\n", "x", &[]).unwrap();
+        let back = Config::from_toml(&c.to_toml(), "y", &[]).unwrap();
+        assert_eq!(c, back);
+    }
+
+    #[test]
+    fn a_bad_value_from_a_file_names_line_and_column() {
+        let e = Config::from_toml("[system]\nn = 10\narea_fraction = 1.5\n", "c.toml", &[])
+            .unwrap_err();
+        assert_eq!(e.origin, "c.toml:3:17");
+        assert_eq!(e.key, "system.area_fraction");
+    }
+
+    #[test]
+    fn a_bad_override_names_the_flag() {
+        let e = Config::from_toml("", "", &["system.n=-3".into()]).unwrap_err();
+        assert_eq!(e.origin, "--set system.n=-3");
+        assert_eq!(e.key, "system.n");
+        let e = Config::from_toml("", "", &["walls.sides=round".into()]).unwrap_err();
+        assert_eq!(e.key, "walls.sides");
+        assert!(e.message.contains("periodic"), "{e}");
+    }
+}

@@ -1,0 +1,86 @@
+//! The output folder and atomic file writes: every file appears whole or not
+//! at all (temporary file in the same folder, fsync, rename), and a folder
+//! holding a user's files is never overwritten without `--force`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error(
+        "output folder {0} exists and is not empty: choose another --out, or add --force to overwrite it"
+    )]
+    NotEmpty(PathBuf),
+    #[error("{0} exists and is not a folder: choose another --out")]
+    NotAFolder(PathBuf),
+    #[error("cannot create the output folder {path}: {source}")]
+    Create {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot write {path}: {source}")]
+    Write {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+impl OutputError {
+    /// Whether the problem is the user's choice of folder (exit 2) rather
+    /// than a failing disk (exit 1).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, OutputError::NotEmpty(_) | OutputError::NotAFolder(_))
+    }
+}
+
+/// Makes sure `dir` can receive a run's files: absent (then created) or an
+/// empty folder, or anything when `force`.
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), OutputError> {
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(OutputError::NotAFolder(dir.to_path_buf()));
+        }
+        let empty = std::fs::read_dir(dir)
+            .map(|mut d| d.next().is_none())
+            .unwrap_or(false);
+        if !empty && !force {
+            return Err(OutputError::NotEmpty(dir.to_path_buf()));
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Create {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    // a folder we cannot write into fails now, not after hours of simulation
+    let probe = tempfile::NamedTempFile::new_in(dir).map_err(|source| OutputError::Create {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    drop(probe);
+    Ok(())
+}
+
+/// The first free `runs/run-NNNN` under `base`.
+pub fn next_run_dir(base: &Path) -> PathBuf {
+    (1..)
+        .map(|k| base.join(format!("run-{k:04}")))
+        .find(|p| !p.exists())
+        .expect("some run number is free")
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    let err = |source| OutputError::Write {
+        path: path.to_path_buf(),
+        source,
+    };
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(err)?;
+    tmp.write_all(bytes).map_err(err)?;
+    tmp.as_file().sync_all().map_err(err)?;
+    tmp.persist(path).map_err(|e| err(e.error))?;
+    Ok(())
+}

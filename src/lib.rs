@@ -1,0 +1,11 @@
+//! granconv: event-driven simulation of granular gases of inelastic hard
+//! disks under gravity, and the measurement of convection in them
+//! (Ramírez, Risso & Cordero, PRL 85, 1230 (2000); see MODEL.md).
+
+pub mod boundary;
+pub mod cli;
+pub mod collision;
+pub mod engine;
+pub mod io;
+pub mod observe;
+pub mod run;

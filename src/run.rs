@@ -1,0 +1,200 @@
+//! One simulation run from a config: warm-up, measured cycles, and the
+//! report that becomes `summary.json`.
+//!
+//! The run's clock is collisions per particle, c = 2 · pair collisions / N
+//! (MODEL.md); with pair collisions switched off it counts wall collisions
+//! per particle instead. The run is cut into chunks only to report progress:
+//! stopping and resuming the event loop does not change the trajectory.
+
+use crate::engine::{Counters, InitError, RunError, Simulation, Stop};
+use crate::io::config::{Config, Resolved};
+use crate::observe::KineticTemperature;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Where a run is, for progress displays.
+#[derive(Clone, Copy, Debug)]
+pub struct Progress {
+    pub phase: Phase,
+    /// Cycles done and in all, warm-up included.
+    pub cycles_done: f64,
+    pub cycles_total: f64,
+    pub pair_collisions: u64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Phase {
+    Warmup,
+    Measure,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum JobError {
+    #[error(transparent)]
+    Init(#[from] InitError),
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct EnergyReport {
+    pub initial: f64,
+    #[serde(rename = "final")]
+    pub final_: f64,
+    pub injected: f64,
+    pub dissipated: f64,
+    pub ledger_error: f64,
+}
+
+/// Everything a run reports (summary.json).
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub version: String,
+    pub seed: u64,
+    pub n: usize,
+    pub q: f64,
+    pub qn: f64,
+    pub width: f64,
+    pub height: f64,
+    pub gravity: f64,
+    pub restitution: f64,
+    pub pair_collisions: u64,
+    pub wall_collisions: u64,
+    pub events: u64,
+    pub stale_events: u64,
+    pub shell_rebuilds: u64,
+    pub collisions_per_particle: f64,
+    pub warmup_cycles: u64,
+    pub measured_cycles: u64,
+    pub sim_time: f64,
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+    /// Pair collisions per CPU second of the event loop.
+    pub collisions_per_second: f64,
+    pub energy: EnergyReport,
+    pub momentum_x: f64,
+    pub min_distance: f64,
+    /// Mean kinetic temperature over the measured cycles, at uniform times.
+    pub temperature: f64,
+    pub temperature_samples: u64,
+    /// The resolved config the run used.
+    pub config: Config,
+}
+
+/// CPU time of the calling thread, in seconds.
+pub fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes into the timespec we own.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// The clock of the run: collisions per particle so far.
+fn clock(sim: &Simulation, pairs: bool) -> f64 {
+    let c = sim.counters();
+    if pairs {
+        2.0 * c.pair_collisions as f64 / sim.n() as f64
+    } else {
+        c.wall_collisions as f64 / sim.n() as f64
+    }
+}
+
+/// The engine stop at which the clock reads `per_particle` collisions per particle.
+fn stop_at(config: &Config, per_particle: f64) -> Stop {
+    let n = config.system.n as f64;
+    if config.collisions.pairs {
+        Stop::PairCollisions((per_particle * n / 2.0).round() as u64)
+    } else {
+        Stop::WallCollisions((per_particle * n).round() as u64)
+    }
+}
+
+/// Runs the whole job; `progress` is called a few hundred times.
+pub fn execute(config: &Config, progress: &mut dyn FnMut(Progress)) -> Result<Summary, JobError> {
+    let Resolved { params, q, qn } = config.resolve();
+    let wall_start = Instant::now();
+    let mut sim = Simulation::new(params.clone())?;
+    sim.set_sample_interval(config.measure.sample_interval);
+    let cpu_start = thread_cpu_seconds();
+    let warmup = config.run.warmup_cycles as f64;
+    let total = warmup + config.run.cycles as f64;
+    let pairs = config.collisions.pairs;
+    let chunk = (total / 400.0).clamp(0.01, 0.25) * config.run.cycle;
+    let mut step = |sim: &mut Simulation,
+                    until: f64,
+                    phase: Phase,
+                    obs: &mut KineticTemperature|
+     -> Result<(), JobError> {
+        let mut at = clock(sim, pairs);
+        while at < until - 1e-12 {
+            let next = (at + chunk).min(until);
+            match phase {
+                Phase::Warmup => sim.run(stop_at(config, next), &mut ())?,
+                Phase::Measure => sim.run(stop_at(config, next), obs)?,
+            }
+            at = next;
+            progress(Progress {
+                phase,
+                cycles_done: at / config.run.cycle,
+                cycles_total: total,
+                pair_collisions: sim.counters().pair_collisions,
+            });
+        }
+        Ok(())
+    };
+    let mut temperature = KineticTemperature::default();
+    step(
+        &mut sim,
+        warmup * config.run.cycle,
+        Phase::Warmup,
+        &mut temperature,
+    )?;
+    step(
+        &mut sim,
+        total * config.run.cycle,
+        Phase::Measure,
+        &mut temperature,
+    )?;
+    let cpu_seconds = thread_cpu_seconds() - cpu_start;
+    let c: Counters = *sim.counters();
+    let final_energy = sim.total_energy();
+    Ok(Summary {
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        seed: config.run.seed,
+        n: params.n,
+        q,
+        qn,
+        width: params.width,
+        height: params.height,
+        gravity: params.gravity,
+        restitution: params.restitution,
+        pair_collisions: c.pair_collisions,
+        wall_collisions: c.wall_collisions,
+        events: c.events,
+        stale_events: c.stale_events,
+        shell_rebuilds: c.shell_rebuilds,
+        collisions_per_particle: 2.0 * c.pair_collisions as f64 / params.n as f64,
+        warmup_cycles: config.run.warmup_cycles,
+        measured_cycles: config.run.cycles,
+        sim_time: sim.time(),
+        cpu_seconds,
+        wall_seconds: wall_start.elapsed().as_secs_f64(),
+        collisions_per_second: c.pair_collisions as f64 / cpu_seconds.max(1e-9),
+        energy: EnergyReport {
+            initial: sim.initial_energy(),
+            final_: final_energy,
+            injected: c.injected(),
+            dissipated: c.dissipated,
+            ledger_error: sim.ledger_error(),
+        },
+        momentum_x: sim.momentum_x(),
+        min_distance: sim.min_distance(),
+        temperature: temperature.mean(),
+        temperature_samples: temperature.samples(),
+        config: config.clone(),
+    })
+}
