@@ -57,9 +57,6 @@ mod tests {
         }
         let (m1, m2) = (s1 / n as f64, s2 / n as f64);
         assert!((m2 - 2.0 * t).abs() < 0.02 * 2.0 * t, "{m2}");
-        assert!(
-            (m1 - (std::f64::consts::PI * t / 2.0).sqrt()).abs() < 0.01,
-            "{m1}"
-        );
+        assert!((m1 - (std::f64::consts::PI * t / 2.0).sqrt()).abs() < 0.01, "{m1}");
     }
 }

@@ -84,10 +84,7 @@ pub struct Summary {
 
 /// CPU time of the calling thread, in seconds.
 pub fn thread_cpu_seconds() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
     // SAFETY: clock_gettime writes into the timespec we own.
     unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
@@ -96,11 +93,7 @@ pub fn thread_cpu_seconds() -> f64 {
 /// The clock of the run: collisions per particle so far.
 fn clock(sim: &Simulation, pairs: bool) -> f64 {
     let c = sim.counters();
-    if pairs {
-        2.0 * c.pair_collisions as f64 / sim.n() as f64
-    } else {
-        c.wall_collisions as f64 / sim.n() as f64
-    }
+    if pairs { 2.0 * c.pair_collisions as f64 / sim.n() as f64 } else { c.wall_collisions as f64 / sim.n() as f64 }
 }
 
 /// The engine stop at which the clock reads `per_particle` collisions per particle.
@@ -124,41 +117,28 @@ pub fn execute(config: &Config, progress: &mut dyn FnMut(Progress)) -> Result<Su
     let total = warmup + config.run.cycles as f64;
     let pairs = config.collisions.pairs;
     let chunk = (total / 400.0).clamp(0.01, 0.25) * config.run.cycle;
-    let mut step = |sim: &mut Simulation,
-                    until: f64,
-                    phase: Phase,
-                    obs: &mut KineticTemperature|
-     -> Result<(), JobError> {
-        let mut at = clock(sim, pairs);
-        while at < until - 1e-12 {
-            let next = (at + chunk).min(until);
-            match phase {
-                Phase::Warmup => sim.run(stop_at(config, next), &mut ())?,
-                Phase::Measure => sim.run(stop_at(config, next), obs)?,
+    let mut step =
+        |sim: &mut Simulation, until: f64, phase: Phase, obs: &mut KineticTemperature| -> Result<(), JobError> {
+            let mut at = clock(sim, pairs);
+            while at < until - 1e-12 {
+                let next = (at + chunk).min(until);
+                match phase {
+                    Phase::Warmup => sim.run(stop_at(config, next), &mut ())?,
+                    Phase::Measure => sim.run(stop_at(config, next), obs)?,
+                }
+                at = next;
+                progress(Progress {
+                    phase,
+                    cycles_done: at / config.run.cycle,
+                    cycles_total: total,
+                    pair_collisions: sim.counters().pair_collisions,
+                });
             }
-            at = next;
-            progress(Progress {
-                phase,
-                cycles_done: at / config.run.cycle,
-                cycles_total: total,
-                pair_collisions: sim.counters().pair_collisions,
-            });
-        }
-        Ok(())
-    };
+            Ok(())
+        };
     let mut temperature = KineticTemperature::default();
-    step(
-        &mut sim,
-        warmup * config.run.cycle,
-        Phase::Warmup,
-        &mut temperature,
-    )?;
-    step(
-        &mut sim,
-        total * config.run.cycle,
-        Phase::Measure,
-        &mut temperature,
-    )?;
+    step(&mut sim, warmup * config.run.cycle, Phase::Warmup, &mut temperature)?;
+    step(&mut sim, total * config.run.cycle, Phase::Measure, &mut temperature)?;
     let cpu_seconds = thread_cpu_seconds() - cpu_start;
     let c: Counters = *sim.counters();
     let final_energy = sim.total_energy();

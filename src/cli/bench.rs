@@ -40,11 +40,8 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::Failure(e.to_string()))?;
         let before = *sim.counters();
         let cpu = thread_cpu_seconds();
-        sim.run(
-            Stop::PairCollisions(per_particle(args.warmup + args.measure)),
-            &mut (),
-        )
-        .map_err(|e| CliError::Failure(e.to_string()))?;
+        sim.run(Stop::PairCollisions(per_particle(args.warmup + args.measure)), &mut ())
+            .map_err(|e| CliError::Failure(e.to_string()))?;
         let cpu = thread_cpu_seconds() - cpu;
         let after = sim.counters();
         let pairs = after.pair_collisions - before.pair_collisions;

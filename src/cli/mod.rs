@@ -54,11 +54,7 @@ impl From<crate::io::config::ConfigError> for CliError {
 
 impl From<crate::io::output::OutputError> for CliError {
     fn from(e: crate::io::output::OutputError) -> Self {
-        if e.is_bad_input() {
-            CliError::Input(e.to_string())
-        } else {
-            CliError::Failure(e.to_string())
-        }
+        if e.is_bad_input() { CliError::Input(e.to_string()) } else { CliError::Failure(e.to_string()) }
     }
 }
 

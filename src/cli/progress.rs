@@ -19,23 +19,15 @@ impl Reporter {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = ProgressBar::new(1000);
             bar.set_style(
-                ProgressStyle::with_template(
-                    "{prefix} [{bar:40.cyan/blue}] {percent:>3}% {msg} ETA {eta}",
-                )
-                .expect("valid template")
-                .progress_chars("=> "),
+                ProgressStyle::with_template("{prefix} [{bar:40.cyan/blue}] {percent:>3}% {msg} ETA {eta}")
+                    .expect("valid template")
+                    .progress_chars("=> "),
             );
             bar.set_prefix(label.to_string());
             bar
         });
         let now = Instant::now();
-        Reporter {
-            bar,
-            start: now,
-            last_log: now,
-            last_fraction: 0.0,
-            quiet,
-        }
+        Reporter { bar, start: now, last_log: now, last_fraction: 0.0, quiet }
     }
 
     pub fn update(&mut self, p: Progress) {
@@ -48,10 +40,7 @@ impl Reporter {
         };
         if let Some(bar) = &self.bar {
             bar.set_position((fraction * 1000.0) as u64);
-            bar.set_message(format!(
-                "{phase}, cycle {:.1}/{:.0}, {:.2e} coll/s",
-                p.cycles_done, p.cycles_total, rate
-            ));
+            bar.set_message(format!("{phase}, cycle {:.1}/{:.0}, {:.2e} coll/s", p.cycles_done, p.cycles_total, rate));
         } else if !self.quiet
             && (fraction - self.last_fraction >= 0.1
                 || self.last_log.elapsed() > Duration::from_secs(60)

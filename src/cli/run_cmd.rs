@@ -2,7 +2,7 @@
 
 use super::{CliError, default_runs_dir, progress::Reporter};
 use crate::io::config::Config;
-use crate::io::output::{next_run_dir, prepare_dir, write_atomic};
+use crate::io::output::{OutputDir, next_run_dir};
 use crate::run::execute;
 use clap::Args;
 use std::path::PathBuf;
@@ -27,11 +27,8 @@ pub struct RunArgs {
 
 pub fn run(args: RunArgs) -> Result<(), CliError> {
     let config = Config::load(args.config.as_deref(), &args.set)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| next_run_dir(&default_runs_dir()));
-    prepare_dir(&out, args.force)?;
+    let out = args.out.clone().unwrap_or_else(|| next_run_dir(&default_runs_dir()));
+    let mut dir = OutputDir::open(&out, args.force)?;
     let (_, qn) = config.dissipation();
     if !args.quiet {
         eprintln!(
@@ -45,13 +42,14 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             out.display()
         );
     }
-    write_atomic(&out.join("config.toml"), config.to_toml().as_bytes())?;
+    dir.write("config.toml", config.to_toml().as_bytes())?;
     let mut reporter = Reporter::new("run", args.quiet);
     let summary = execute(&config, &mut |p| reporter.update(p))?;
     reporter.finish();
-    let json =
-        serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failure(e.to_string()))?;
-    write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| CliError::Failure(e.to_string()))?;
+    // summary.json is written last: its presence marks a finished run
+    dir.write("summary.json", json.as_bytes())?;
+    dir.keep();
     if !args.quiet {
         println!(
             "pair collisions   {} ({:.1} per particle) in {:.1} s CPU: {:.3e} collisions/s",
@@ -60,10 +58,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             summary.cpu_seconds,
             summary.collisions_per_second
         );
-        println!(
-            "temperature       {:.5} (mean kinetic, measured cycles)",
-            summary.temperature
-        );
+        println!("temperature       {:.5} (mean kinetic, measured cycles)", summary.temperature);
         println!(
             "energy ledger     relative error {:.2e}; min distance {:.12} σ",
             summary.energy.ledger_error, summary.min_distance

@@ -1,66 +1,210 @@
-//! The event calendar: one pending event per particle, kept in a complete
-//! binary tournament tree keyed by particle (Marín, Risso & Cordero,
-//! J. Comput. Phys. 109, 306 (1993)).
+//! The event calendar: one pending event per particle, in a bucket queue
+//! (Paul's O(1) calendar, J. Comput. Phys. 221, 615 (2007)).
 //!
-//! Leaf `i` holds particle i's next event time; every inner node holds the
-//! earlier of its two children as (time, particle). Changing one particle's
-//! time replays the matches on its path to the root: log2(N) steps with no
-//! allocation and no search, and the next event is always at the root. Each
-//! node keeps its time beside the winner so a match reads one cache line.
+//! Time is cut into buckets of width Δt. An event goes into the bucket of its
+//! time; only the bucket being served is kept ordered, in a small binary
+//! heap. Replacing a particle's event never searches: the old entry stays
+//! where it is and is recognised as stale by its version number when its
+//! bucket comes up. Events beyond the ring's horizon wait in an overflow
+//! list. So a new event costs one append to a bucket, wherever it is — no
+//! walk through a tree of N leaves, whose lower levels miss the cache at
+//! millions of disks.
+//!
+//! Events leave in the order of (time, particle): ties go to the lower
+//! index, so the order does not depend on how the queue is laid out, and Δt
+//! and the rebuilds that retune it never change a trajectory.
 
-#[derive(Clone, Copy, Debug)]
-#[repr(C)]
-struct Node {
-    time: f64,
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct Entry {
+    /// Bits of the (non-negative) time: their integer order is the time order.
+    time_bits: u64,
     particle: u32,
+    version: u32,
 }
 
-const EMPTY: Node = Node {
-    time: f64::INFINITY,
-    particle: u32::MAX,
-};
+/// Mean number of events wanted per bucket.
+const EVENTS_PER_BUCKET: f64 = 8.0;
+/// Horizon of the ring, in mean times to a particle's next event.
+const HORIZON: f64 = 6.0;
 
 #[derive(Clone, Debug)]
 pub struct Calendar {
-    /// nodes[1] is the root, leaves start at `leaves`; nodes[0] is unused.
-    nodes: Vec<Node>,
-    leaves: usize,
+    times: Vec<f64>,
+    versions: Vec<u32>,
+    width: f64,
+    inv_width: f64,
+    ring: Vec<Vec<Entry>>,
+    overflow: Vec<Entry>,
+    /// First bucket index the ring holds, and the bucket being served.
+    base: u64,
+    current: u64,
+    heap: BinaryHeap<Reverse<Entry>>,
+    sets_since_rebuild: usize,
 }
 
 impl Calendar {
     pub fn new(n: usize) -> Self {
-        let leaves = n.next_power_of_two().max(2);
-        let mut nodes = vec![EMPTY; 2 * leaves];
-        for i in 0..n {
-            nodes[leaves + i].particle = i as u32;
+        Calendar {
+            times: vec![f64::INFINITY; n],
+            versions: vec![0; n],
+            width: 1.0,
+            inv_width: 1.0,
+            ring: vec![Vec::new(); 1],
+            overflow: Vec::new(),
+            base: 0,
+            current: 0,
+            heap: BinaryHeap::new(),
+            sets_since_rebuild: 0,
         }
-        Calendar { nodes, leaves }
-    }
-
-    /// The earliest event: (time, particle).
-    #[inline(always)]
-    pub fn next(&self) -> (f64, usize) {
-        let root = self.nodes[1];
-        (root.time, root.particle as usize)
     }
 
     #[inline(always)]
     pub fn time_of(&self, particle: usize) -> f64 {
-        self.nodes[self.leaves + particle].time
+        self.times[particle]
     }
 
-    /// Set particle's event time and replay its path to the root.
+    #[inline(always)]
+    fn bucket_of(&self, time: f64) -> u64 {
+        (time * self.inv_width) as u64
+    }
+
+    /// Set particle's event time (+inf: no event).
     #[inline]
     pub fn set(&mut self, particle: usize, time: f64) {
-        let mut k = self.leaves + particle;
-        self.nodes[k].time = time;
-        while k > 1 {
-            let left = self.nodes[k & !1];
-            let right = self.nodes[k | 1];
-            k >>= 1;
-            // ties go to the left child (the lower particle index), so the
-            // order of simultaneous events does not depend on update order
-            self.nodes[k] = if right.time < left.time { right } else { left };
+        debug_assert!(time >= 0.0, "event times are never negative");
+        self.times[particle] = time;
+        let version = self.versions[particle].wrapping_add(1);
+        self.versions[particle] = version;
+        self.sets_since_rebuild += 1;
+        if self.sets_since_rebuild > 16 * self.times.len() + 1024 {
+            self.rebuild();
+            return;
+        }
+        if time.is_finite() {
+            self.place(Entry { time_bits: time.to_bits(), particle: particle as u32, version });
+        }
+    }
+
+    #[inline(always)]
+    fn place(&mut self, e: Entry) {
+        let b = self.bucket_of(f64::from_bits(e.time_bits));
+        if b <= self.current {
+            self.heap.push(Reverse(e));
+        } else if b < self.base + self.ring.len() as u64 {
+            let slot = (b % self.ring.len() as u64) as usize;
+            self.ring[slot].push(e);
+        } else {
+            self.overflow.push(e);
+        }
+    }
+
+    #[inline(always)]
+    fn is_live(&self, e: &Entry) -> bool {
+        self.versions[e.particle as usize] == e.version
+    }
+
+    /// The earliest event: (time, particle); (+inf, 0) when there is none.
+    #[inline]
+    pub fn peek_next(&mut self) -> (f64, usize) {
+        loop {
+            while let Some(&Reverse(top)) = self.heap.peek() {
+                if self.is_live(&top) {
+                    return (f64::from_bits(top.time_bits), top.particle as usize);
+                }
+                self.heap.pop();
+            }
+            if !self.advance() {
+                return (f64::INFINITY, 0);
+            }
+        }
+    }
+
+    /// Moves to the next bucket and loads its live entries into the heap;
+    /// false when nothing is left anywhere.
+    fn advance(&mut self) -> bool {
+        let nb = self.ring.len() as u64;
+        for _ in 0..nb {
+            self.current += 1;
+            if self.current >= self.base + nb {
+                self.base = self.current;
+                self.spill_overflow();
+            }
+            let slot = (self.current % nb) as usize;
+            if !self.ring[slot].is_empty() {
+                let mut bucket = std::mem::take(&mut self.ring[slot]);
+                for e in bucket.drain(..) {
+                    if self.is_live(&e) {
+                        self.heap.push(Reverse(e));
+                    }
+                }
+                self.ring[slot] = bucket;
+                if !self.heap.is_empty() {
+                    return true;
+                }
+            }
+        }
+        // a whole turn of the ring was empty: jump to the earliest overflow
+        self.overflow.retain(|e| self.versions[e.particle as usize] == e.version);
+        let Some(first) = self.overflow.iter().map(|e| f64::from_bits(e.time_bits)).reduce(f64::min) else {
+            return false;
+        };
+        self.current = self.bucket_of(first);
+        self.base = self.current;
+        self.spill_overflow();
+        let slot = (self.current % nb) as usize;
+        let mut bucket = std::mem::take(&mut self.ring[slot]);
+        for e in bucket.drain(..) {
+            self.heap.push(Reverse(e));
+        }
+        self.ring[slot] = bucket;
+        true
+    }
+
+    /// Moves the live overflow entries that now fall inside the ring.
+    fn spill_overflow(&mut self) {
+        let overflow = std::mem::take(&mut self.overflow);
+        for e in overflow {
+            if self.is_live(&e) {
+                self.place(e);
+            }
+        }
+    }
+
+    /// Rebuilds the queue from the particles' current event times, choosing
+    /// Δt so that a bucket holds a few events: O(N), done every 16 N updates.
+    pub fn rebuild(&mut self) {
+        self.sets_since_rebuild = 0;
+        let n = self.times.len();
+        let finite: Vec<f64> = self.times.iter().copied().filter(|t| t.is_finite()).collect();
+        self.heap.clear();
+        self.overflow.clear();
+        for b in &mut self.ring {
+            b.clear();
+        }
+        if finite.is_empty() {
+            return;
+        }
+        let now = finite.iter().copied().fold(f64::INFINITY, f64::min);
+        let mean_ahead = finite.iter().map(|t| t - now).sum::<f64>() / finite.len() as f64;
+        // N pending events spread over ~mean_ahead: rate N / mean_ahead
+        let width = if mean_ahead > 0.0 { EVENTS_PER_BUCKET * mean_ahead / finite.len() as f64 } else { 1.0 };
+        // keep bucket indices far from u64 overflow for any time
+        let width = width.max(now * 1e-12).max(1e-300);
+        let buckets = ((HORIZON * finite.len() as f64 / EVENTS_PER_BUCKET) as usize).clamp(16, 1 << 24);
+        self.width = width;
+        self.inv_width = 1.0 / width;
+        self.ring.resize_with(buckets, Vec::new);
+        self.ring.truncate(buckets);
+        self.current = self.bucket_of(now);
+        self.base = self.current;
+        for i in 0..n {
+            let (t, version) = (self.times[i], self.versions[i]);
+            if t.is_finite() {
+                self.place(Entry { time_bits: t.to_bits(), particle: i as u32, version });
+            }
         }
     }
 }
@@ -69,27 +213,63 @@ impl Calendar {
 mod tests {
     use super::*;
 
+    fn brute_min(times: &[f64]) -> (f64, usize) {
+        let mut best = (f64::INFINITY, 0);
+        for (i, &t) in times.iter().enumerate() {
+            if t < best.0 {
+                best = (t, i);
+            }
+        }
+        best
+    }
+
     #[test]
-    fn root_is_always_the_minimum() {
-        let n = 37;
+    fn pops_in_time_order_like_a_brute_force_search() {
+        // an event-driven pattern: pop the minimum, reschedule it later, and
+        // now and then reschedule another particle, sometimes far ahead
+        let n = 300;
         let mut cal = Calendar::new(n);
         let mut times = vec![f64::INFINITY; n];
         let mut state = 12345u64;
-        for _ in 0..5000 {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            let i = (state >> 33) as usize % n;
-            let t = ((state >> 11) % 1000) as f64;
-            times[i] = t;
+        let mut rand = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for (i, slot) in times.iter_mut().enumerate() {
+            let t = rand() * 10.0;
+            *slot = t;
             cal.set(i, t);
-            let (tmin, imin) = cal.next();
-            let best = times.iter().cloned().fold(f64::INFINITY, f64::min);
-            assert_eq!(tmin, best);
-            assert_eq!(times[imin], best);
-            // ties resolve to the lowest index
-            let first = times.iter().position(|&x| x == best).unwrap();
-            assert_eq!(imin, first);
         }
+        cal.rebuild();
+        for step in 0..200_000 {
+            let (t, i) = cal.peek_next();
+            let (bt, bi) = brute_min(&times);
+            assert_eq!((t, i), (bt, bi), "step {step}");
+            let later = if step % 97 == 0 { t + 500.0 * rand() } else { t + rand() };
+            times[i] = later;
+            cal.set(i, later);
+            if step % 13 == 0 {
+                let j = (rand() * n as f64) as usize % n;
+                let tj = if step % 39 == 0 { f64::INFINITY } else { t + 3.0 * rand() };
+                times[j] = tj;
+                cal.set(j, tj);
+            }
+        }
+    }
+
+    #[test]
+    fn ties_go_to_the_lower_index_and_empty_is_infinite() {
+        let mut cal = Calendar::new(4);
+        assert_eq!(cal.peek_next().0, f64::INFINITY);
+        cal.set(3, 2.0);
+        cal.set(1, 2.0);
+        cal.set(2, 5.0);
+        assert_eq!(cal.peek_next(), (2.0, 1));
+        cal.set(1, f64::INFINITY);
+        assert_eq!(cal.peek_next(), (2.0, 3));
+        cal.set(3, f64::INFINITY);
+        assert_eq!(cal.peek_next(), (5.0, 2));
+        cal.set(2, f64::INFINITY);
+        assert_eq!(cal.peek_next().0, f64::INFINITY);
     }
 }

@@ -65,35 +65,31 @@ pub fn time_to_leave_linear(pos: f64, v: f64, lo: f64, hi: f64) -> f64 {
 /// while separating is left alone, so a collision is never repeated.
 #[inline(always)]
 pub fn pair_collision_time(dx: f64, dy: f64, dvx: f64, dvy: f64, sigma2: f64) -> f64 {
-    pair_collision_time_before(dx, dy, dvx, dvy, sigma2, f64::INFINITY)
-}
-
-/// As [`pair_collision_time`], but returns +inf without the square root and
-/// the division whenever the collision cannot come before `horizon`: since
-/// sqrt(b² - v²c) ≤ |b| for c ≥ 0, the time is at least c / (2|b|).
-#[inline(always)]
-pub fn pair_collision_time_before(
-    dx: f64,
-    dy: f64,
-    dvx: f64,
-    dvy: f64,
-    sigma2: f64,
-    horizon: f64,
-) -> f64 {
     let b = dx * dvx + dy * dvy;
     if b >= 0.0 {
         return f64::INFINITY;
     }
     let c = dx * dx + dy * dy - sigma2;
-    if c > -2.0 * b * horizon {
-        return f64::INFINITY;
-    }
     let v2 = dvx * dvx + dvy * dvy;
     let disc = b * b - v2 * c;
     if disc < 0.0 {
         return f64::INFINITY;
     }
     (c / (-b + disc.sqrt())).max(0.0)
+}
+
+/// The same root computed without branches, for the hot loop over
+/// neighbours (whether a pair approaches is a coin flip, and mispredicted
+/// branches cost more than the arithmetic): returns the time and whether the
+/// pair collides at all; the time is meaningless when it does not.
+#[inline(always)]
+pub fn pair_collision_candidate(dx: f64, dy: f64, dvx: f64, dvy: f64, sigma2: f64) -> (f64, bool) {
+    let b = dx * dvx + dy * dvy;
+    let c = dx * dx + dy * dy - sigma2;
+    let v2 = dvx * dvx + dvy * dvy;
+    let disc = b * b - v2 * c;
+    let t = (c / (-b + disc.max(0.0).sqrt())).max(0.0);
+    (t, (b < 0.0) & (disc >= 0.0))
 }
 
 #[cfg(test)]
@@ -106,17 +102,9 @@ mod tests {
 
     #[test]
     fn fall_time_lands_on_the_level() {
-        for &(drop, vy, g) in &[
-            (3.0, 1.0, 0.5),
-            (3.0, -1.0, 0.5),
-            (0.0, 2.0, 1.0),
-            (5.0, -2.0, 0.0),
-        ] {
+        for &(drop, vy, g) in &[(3.0, 1.0, 0.5), (3.0, -1.0, 0.5), (0.0, 2.0, 1.0), (5.0, -2.0, 0.0)] {
             let t = time_to_fall(drop, vy, g);
-            assert!(
-                (height(drop, vy, g, t)).abs() < 1e-12,
-                "{drop} {vy} {g} -> {t}"
-            );
+            assert!((height(drop, vy, g, t)).abs() < 1e-12, "{drop} {vy} {g} -> {t}");
         }
         assert_eq!(time_to_fall(1.0, 0.5, 0.0), f64::INFINITY);
     }
@@ -148,5 +136,23 @@ mod tests {
         assert_eq!(pair_collision_time(3.0, 2.0, -1.0, 0.0, 1.0), f64::INFINITY);
         // overlapping by round-off and approaching: collide now
         assert_eq!(pair_collision_time(0.999_999_999, 0.0, -1.0, 0.0, 1.0), 0.0);
+    }
+
+    #[test]
+    fn branchless_candidate_agrees_with_the_plain_root() {
+        let mut state = 7u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 6.0 - 3.0
+        };
+        for _ in 0..100_000 {
+            let (dx, dy, dvx, dvy) = (next(), next(), next(), next());
+            let plain = pair_collision_time(dx, dy, dvx, dvy, 1.0);
+            let (t, hit) = pair_collision_candidate(dx, dy, dvx, dvy, 1.0);
+            assert_eq!(hit, plain.is_finite(), "{dx} {dy} {dvx} {dvy}");
+            if hit {
+                assert_eq!(t, plain);
+            }
+        }
     }
 }

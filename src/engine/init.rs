@@ -13,13 +13,7 @@ pub enum InitError {
     #[error(
         "cannot place {n} disks without overlap in a {width:.4} x {height:.4} box (area fraction {fraction:.4}); at most {fit} fit on a triangular lattice: lower system.n or system.area_fraction"
     )]
-    TooDense {
-        n: usize,
-        width: f64,
-        height: f64,
-        fraction: f64,
-        fit: usize,
-    },
+    TooDense { n: usize, width: f64, height: f64, fraction: f64, fit: usize },
 }
 
 /// Random sequential addition works up to its jamming limit (0.547 in 2D);
@@ -46,17 +40,14 @@ pub fn initial_disks<R: rand::Rng>(p: &Params, rng: &mut R) -> Result<Vec<Disk>,
         .map(|[x, y]| {
             let vx: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
             let vy: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
-            Disk {
-                x,
-                y,
-                vy,
-                t: 0.0,
-                vxq: vx_to_fixed(vx),
-                count: 0,
-            }
+            Disk { x, y, vy, t: 0.0, vxq: vx_to_fixed(vx), ..Default::default() }
         })
         .collect();
     zero_momentum_x(&mut disks);
+    for (k, d) in disks.iter_mut().enumerate() {
+        d.id = k as u32;
+        d.partner = super::EV_NONE;
+    }
     Ok(disks)
 }
 
@@ -143,11 +134,7 @@ fn random_positions<R: rand::Rng>(p: &Params, rng: &mut R) -> Option<Vec<[f64; 2
 
 /// N randomly chosen sites of a triangular lattice with spacing slightly
 /// above σ; an error when the box holds fewer than N sites.
-fn lattice_positions<R: rand::Rng>(
-    p: &Params,
-    fraction: f64,
-    rng: &mut R,
-) -> Result<Vec<[f64; 2]>, InitError> {
+fn lattice_positions<R: rand::Rng>(p: &Params, fraction: f64, rng: &mut R) -> Result<Vec<[f64; 2]>, InitError> {
     let spacing = SIGMA * (1.0 + 1e-6);
     let row_height = spacing * 3f64.sqrt() / 2.0;
     let (x0, x1) = x_range(p);
@@ -169,13 +156,7 @@ fn lattice_positions<R: rand::Rng>(
         }
     }
     if sites.len() < p.n {
-        return Err(InitError::TooDense {
-            n: p.n,
-            width: p.width,
-            height: p.height,
-            fraction,
-            fit: sites.len(),
-        });
+        return Err(InitError::TooDense { n: p.n, width: p.width, height: p.height, fraction, fit: sites.len() });
     }
     // partial Fisher-Yates: the first N of a random permutation
     for k in 0..p.n {

@@ -24,12 +24,16 @@ pub mod neighbors;
 use crate::boundary::{HorizontalWall, SideWalls, thermal_normal_speed};
 use crate::collision::impulse;
 use calendar::Calendar;
-use flight::{pair_collision_time_before, time_to_fall, time_to_leave_linear, time_to_rise};
+use flight::{pair_collision_candidate, time_to_fall, time_to_leave_linear, time_to_rise};
 use neighbors::{NeighborTable, ShellGrid};
 use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
 
 pub use init::InitError;
+
+/// How far ahead of a disk its new shell is centred, as a fraction of the
+/// shell's half-side (0: centred on the disk).
+const SHELL_LEAD: f64 = 0.9;
 
 /// Disk diameter (the unit of length).
 pub const SIGMA: f64 = 1.0;
@@ -67,9 +71,11 @@ pub struct Params {
     pub seed: u64,
 }
 
-/// One disk, stored as of its own last update time `t` (lazy update).
+/// One disk, stored as of its own last update time `t` (lazy update), with
+/// its shell and its pending event: all an event needs of a disk in one
+/// 64-byte cache line.
 #[derive(Clone, Copy, Debug, Default)]
-#[repr(C)]
+#[repr(C, align(64))]
 pub struct Disk {
     pub x: f64,
     pub y: f64,
@@ -77,9 +83,19 @@ pub struct Disk {
     pub t: f64,
     /// x velocity in fixed point (see [`VX_SCALE`]).
     vxq: i64,
+    /// Centre of the square shell (single precision is plenty: only the
+    /// same stored value must be used everywhere).
+    shell: [f32; 2],
     /// Number of velocity changes so far: pair events predicted against an
     /// older count are stale.
     count: u32,
+    /// The pending event: a partner index, or one of the EV_ codes.
+    partner: u32,
+    /// The partner's count when the event was predicted.
+    partner_count: u32,
+    /// Number of the disk in the initial state (disks are renumbered to
+    /// keep neighbours close in memory).
+    pub id: u32,
 }
 
 impl Disk {
@@ -104,7 +120,7 @@ const EV_TOP: u32 = u32::MAX - 2;
 const EV_LEFT: u32 = u32::MAX - 3;
 const EV_RIGHT: u32 = u32::MAX - 4;
 const EV_SHELL: u32 = u32::MAX - 5;
-const EV_NONE: u32 = u32::MAX;
+pub(super) const EV_NONE: u32 = u32::MAX;
 
 /// Running totals of what happened, the energy ledger among them.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -134,14 +150,29 @@ impl Counters {
     }
 }
 
-/// Receives the state at uniform sampling times; observers only look.
-pub trait Observer {
-    fn sample(&mut self, sim: &Simulation, time: f64);
+/// Which wall a disk hit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Wall {
+    Bottom,
+    Top,
+    Left,
+    Right,
 }
 
-impl Observer for () {
-    fn sample(&mut self, _: &Simulation, _: f64) {}
+/// Receives the state at uniform sampling times, and each wall collision;
+/// observers only look. The calls are static (generic), so an observer that
+/// ignores an event costs nothing in the event loop.
+pub trait Observer {
+    fn sample(&mut self, sim: &Simulation, time: f64) {
+        let _ = (sim, time);
+    }
+    /// A disk hit `wall` at `time`; velocities (vx, vy) before and after.
+    fn wall_hit(&mut self, wall: Wall, time: f64, before: [f64; 2], after: [f64; 2]) {
+        let _ = (wall, time, before, after);
+    }
 }
+
+impl Observer for () {}
 
 /// When [`Simulation::run`] returns.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -163,10 +194,6 @@ pub enum RunError {
 pub struct Simulation {
     params: Params,
     disks: Vec<Disk>,
-    /// Centre of each disk's square shell.
-    shell_centre: Vec<[f64; 2]>,
-    event_partner: Vec<u32>,
-    event_partner_count: Vec<u32>,
     calendar: Calendar,
     grid: ShellGrid,
     neighbors: NeighborTable,
@@ -194,18 +221,8 @@ impl Simulation {
         let n = params.n;
         let shell = params.shell;
         let periodic = params.sides == SideWalls::Periodic;
-        let grid = ShellGrid::new(
-            n,
-            params.width,
-            params.height,
-            SIGMA + 2.0 * shell,
-            periodic,
-        );
-        let (x_lo, x_hi) = if periodic {
-            (0.0, params.width)
-        } else {
-            (RADIUS, params.width - RADIUS)
-        };
+        let grid = ShellGrid::new(n, params.width, params.height, SIGMA + 2.0 * shell, periodic);
+        let (x_lo, x_hi) = if periodic { (0.0, params.width) } else { (RADIUS, params.width - RADIUS) };
         let mut sim = Simulation {
             half_g: 0.5 * params.gravity,
             x_lo,
@@ -213,9 +230,6 @@ impl Simulation {
             y_lo: RADIUS,
             y_hi: params.height - RADIUS,
             periodic,
-            shell_centre: vec![[0.0; 2]; n],
-            event_partner: vec![EV_NONE; n],
-            event_partner_count: vec![0; n],
             calendar: Calendar::new(n),
             grid,
             neighbors: NeighborTable::new(n, 16),
@@ -234,6 +248,7 @@ impl Simulation {
         for i in 0..n {
             sim.predict(i);
         }
+        sim.calendar.rebuild();
         sim.initial_energy = sim.total_energy();
         Ok(sim)
     }
@@ -271,12 +286,7 @@ impl Simulation {
         if self.periodic {
             x = x.rem_euclid(self.params.width);
         }
-        DiskState {
-            x,
-            y: d.y + (d.vy - self.half_g * dt) * dt,
-            vx: d.vx(),
-            vy: d.vy - self.params.gravity * dt,
-        }
+        DiskState { x, y: d.y + (d.vy - self.half_g * dt) * dt, vx: d.vx(), vy: d.vy - self.params.gravity * dt }
     }
 
     /// Total energy Σ (v²/2 + g y) at the current time.
@@ -313,8 +323,7 @@ impl Simulation {
     /// |E - E0 - injected + dissipated| / |E0|: zero up to round-off.
     pub fn ledger_error(&self) -> f64 {
         let c = &self.counters;
-        (self.total_energy() - self.initial_energy - c.injected() + c.dissipated).abs()
-            / self.initial_energy.abs()
+        (self.total_energy() - self.initial_energy - c.injected() + c.dissipated).abs() / self.initial_energy.abs()
     }
 
     /// Smallest centre-to-centre distance among near pairs, now, in σ
@@ -323,28 +332,24 @@ impl Simulation {
         let mut best = f64::INFINITY;
         let states: Vec<DiskState> = (0..self.n()).map(|i| self.state_at(i, self.now)).collect();
         for i in 0..self.n() {
-            let c = self.shell_centre[i];
-            self.grid
-                .for_each_around(self.grid.cell_at(c[0], c[1]), |k| {
-                    if k > i {
-                        let mut dx = states[i].x - states[k].x;
-                        if self.periodic {
-                            dx -= self.params.width * (dx / self.params.width).round();
-                        }
-                        let dy = states[i].y - states[k].y;
-                        best = best.min((dx * dx + dy * dy).sqrt());
+            self.grid.for_each_around(self.shell_cell(self.shell_centre(i)), |m| {
+                let k = m.id as usize;
+                if k > i {
+                    let mut dx = states[i].x - states[k].x;
+                    if self.periodic {
+                        dx -= self.params.width * (dx / self.params.width).round();
                     }
-                });
+                    let dy = states[i].y - states[k].y;
+                    best = best.min((dx * dx + dy * dy).sqrt());
+                }
+            });
         }
         best
     }
 
     /// Mean length of the neighbour lists (a cost indicator for benchmarks).
     pub fn mean_neighbors(&self) -> f64 {
-        (0..self.n())
-            .map(|i| self.neighbors.of(i).len())
-            .sum::<usize>() as f64
-            / self.n() as f64
+        (0..self.n()).map(|i| self.neighbors.of(i).len()).sum::<usize>() as f64 / self.n() as f64
     }
 
     /// Advance until `stop`, calling the observer at every sampling time.
@@ -358,7 +363,7 @@ impl Simulation {
             if done {
                 return Ok(());
             }
-            let (t, i) = self.calendar.next();
+            let (t, i) = self.calendar.peek_next();
             if let Stop::Time(t_stop) = stop
                 && t > t_stop
             {
@@ -371,7 +376,7 @@ impl Simulation {
             }
             self.sample_until(t, observer);
             self.now = t;
-            self.handle(i);
+            self.handle(i, observer);
         }
     }
 
@@ -388,12 +393,12 @@ impl Simulation {
     }
 
     #[inline(always)]
-    fn handle(&mut self, i: usize) {
+    fn handle<O: Observer>(&mut self, i: usize, observer: &mut O) {
         self.counters.events += 1;
-        let partner = self.event_partner[i];
+        let partner = self.disks[i].partner;
         if (partner as usize) < self.disks.len() {
             let j = partner as usize;
-            if self.disks[j].count == self.event_partner_count[i] {
+            if self.disks[j].count == self.disks[i].partner_count {
                 self.collide(i, j);
             } else {
                 self.counters.stale_events += 1;
@@ -408,31 +413,26 @@ impl Simulation {
                 self.counters.shell_rebuilds += 1;
                 self.rebuild_shell(i);
             }
-            EV_BOTTOM => self.hit_horizontal_wall(i, true),
-            EV_TOP => self.hit_horizontal_wall(i, false),
+            EV_BOTTOM => self.hit_horizontal_wall(i, true, observer),
+            EV_TOP => self.hit_horizontal_wall(i, false, observer),
             EV_LEFT | EV_RIGHT => {
                 let d = &mut self.disks[i];
-                d.x = if partner == EV_LEFT {
-                    self.x_lo
-                } else {
-                    self.x_hi
-                };
-                self.counters.impulse_sides += 2.0 * d.vx().abs();
+                d.x = if partner == EV_LEFT { self.x_lo } else { self.x_hi };
+                let before = [d.vx(), d.vy];
+                self.counters.impulse_sides += 2.0 * before[0].abs();
                 d.vxq = -d.vxq;
                 d.count = d.count.wrapping_add(1);
                 self.counters.wall_collisions += 1;
+                let wall = if partner == EV_LEFT { Wall::Left } else { Wall::Right };
+                observer.wall_hit(wall, self.now, before, [-before[0], before[1]]);
             }
             _ => {}
         }
         self.predict(i);
     }
 
-    fn hit_horizontal_wall(&mut self, i: usize, bottom: bool) {
-        let (kind, level) = if bottom {
-            (self.params.bottom, self.y_lo)
-        } else {
-            (self.params.top, self.y_hi)
-        };
+    fn hit_horizontal_wall<O: Observer>(&mut self, i: usize, bottom: bool, observer: &mut O) {
+        let (kind, level) = if bottom { (self.params.bottom, self.y_lo) } else { (self.params.top, self.y_hi) };
         let d = &mut self.disks[i];
         d.y = level;
         let before = d.vy;
@@ -445,6 +445,8 @@ impl Simulation {
         };
         d.vy = after;
         d.count = d.count.wrapping_add(1);
+        let vx = d.vx();
+        observer.wall_hit(if bottom { Wall::Bottom } else { Wall::Top }, self.now, [vx, before], [vx, after]);
         let gained = 0.5 * (after * after - before * before);
         let c = &mut self.counters;
         c.wall_collisions += 1;
@@ -482,7 +484,7 @@ impl Simulation {
             return 0.0;
         }
         let w = self.params.width;
-        let d = self.shell_centre[i][0] - self.shell_centre[j][0];
+        let d = self.disks[i].shell[0] as f64 - self.disks[j].shell[0] as f64;
         if d > 0.5 * w {
             w
         } else if d < -0.5 * w {
@@ -542,9 +544,15 @@ impl Simulation {
         if self.grid.contains(i) {
             self.grid.remove(i);
         }
-        self.shell_centre[i] = [d.x, d.y];
-        let cell = self.grid.cell_at(d.x, d.y);
-        self.grid.insert(i, cell);
+        // centre the shell ahead of the disk, along its velocity: a straight
+        // path then crosses more of the square before the next rebuild
+        let lead = SHELL_LEAD * self.params.shell / d.vx().abs().max(d.vy.abs()).max(1e-300);
+        // (kept unwrapped next to the disk; wrapped only to find its cell)
+        let c32 = [(d.x + lead * d.vx()) as f32, (d.y + lead * d.vy) as f32];
+        self.disks[i].shell = c32;
+        let c = self.shell_centre(i);
+        let cell = self.shell_cell(c);
+        self.grid.insert(i, cell, c32[0], c32[1]);
         if !self.params.pair_collisions {
             return;
         }
@@ -552,27 +560,37 @@ impl Simulation {
         let reach = 2.0 * self.params.shell;
         let w = self.params.width;
         let periodic = self.periodic;
-        let centres = &self.shell_centre;
         let neighbors = &mut self.neighbors;
-        let c = centres[i];
         // two centres each within `shell` of a square's middle can be within σ
         // only if the gap between the squares grown by 2·shell is below σ
         let limit = SIGMA * SIGMA * (1.0 + 1e-9);
-        self.grid.for_each_around(cell, |k| {
+        self.grid.for_each_around(cell, |m| {
+            let k = m.id as usize;
             if k == i {
                 return;
             }
-            let mut dx = (c[0] - centres[k][0]).abs();
-            if periodic && dx > 0.5 * w {
-                dx = w - dx;
+            let mut dx = (c[0] - m.x as f64).abs();
+            if periodic {
+                dx = dx.rem_euclid(w);
+                dx = dx.min(w - dx);
             }
             let ex = (dx - reach).max(0.0);
-            let ey = ((c[1] - centres[k][1]).abs() - reach).max(0.0);
-            if ex * ex + ey * ey < limit {
-                neighbors.push(i, k as u32);
-                neighbors.push(k, i as u32);
-            }
+            let ey = ((c[1] - m.y as f64).abs() - reach).max(0.0);
+            neighbors.link_if(i, k, ex * ex + ey * ey < limit);
         });
+    }
+
+    #[inline(always)]
+    fn shell_centre(&self, i: usize) -> [f64; 2] {
+        let c = self.disks[i].shell;
+        [c[0] as f64, c[1] as f64]
+    }
+
+    /// The grid cell of a shell centre (centres stay unwrapped next to their
+    /// disk; only the cell is found on the wrapped x).
+    fn shell_cell(&self, c: [f64; 2]) -> usize {
+        let x = if self.periodic { c[0].rem_euclid(self.params.width) } else { c[0] };
+        self.grid.cell_at(x, c[1])
     }
 
     /// Finds disk i's next event (disk i must be at the current time).
@@ -600,7 +618,7 @@ impl Simulation {
 
         // leaving the shell
         let s = self.params.shell;
-        let c = self.shell_centre[i];
+        let c = self.shell_centre(i);
         let t_shell = time_to_leave_linear(d.x, vx, c[0] - s, c[0] + s)
             .min(time_to_rise(c[1] + s - d.y, d.vy, g))
             .min(time_to_fall(d.y - (c[1] - s), d.vy, g));
@@ -622,16 +640,16 @@ impl Simulation {
                 let dy = d.y - (o.y + (o.vy - half_g * dt) * dt);
                 let dvx = vx - ovx;
                 let dvy = d.vy - (o.vy - g * dt);
-                let t = pair_collision_time_before(dx, dy, dvx, dvy, SIGMA * SIGMA, best_t);
-                if t < best_t {
-                    best_t = t;
-                    best = j as u32;
-                    partner_count = o.count;
-                }
+                let (t, hit) = pair_collision_candidate(dx, dy, dvx, dvy, SIGMA * SIGMA);
+                let earlier = hit & (t < best_t);
+                best_t = if earlier { t } else { best_t };
+                best = if earlier { j as u32 } else { best };
+                partner_count = if earlier { o.count } else { partner_count };
             }
         }
-        self.event_partner[i] = best;
-        self.event_partner_count[i] = partner_count;
+        let d = &mut self.disks[i];
+        d.partner = best;
+        d.partner_count = partner_count;
         self.calendar.set(i, now + best_t);
     }
 }

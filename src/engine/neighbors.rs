@@ -13,19 +13,32 @@
 //! neighbour-list EDMD of Smallenburg and of Isobe's exclusive grid.
 
 /// Shell centres binned in a grid of cells, each with its precomputed list of
-/// (distinct) neighbouring cells, 3 × 3 around it with x wrapping when periodic.
+/// (distinct) neighbouring cells, 3 × 3 around it with x wrapping when
+/// periodic. All cells share one flat array with a fixed number of slots per
+/// cell, in row-major order, so a scan of three cells in a row reads
+/// consecutive memory instead of chasing pointers (grown, rarely, when a
+/// cell overflows).
 #[derive(Clone, Debug)]
 pub struct ShellGrid {
     nx: usize,
     ny: usize,
-    cell_w: f64,
-    cell_h: f64,
-    head: Vec<u32>,
-    next: Vec<u32>,
-    prev: Vec<u32>,
-    cell_of: Vec<u32>,
+    inv_cell_w: f64,
+    inv_cell_h: f64,
+    slots: usize,
+    members: Vec<Member>,
+    counts: Vec<u32>,
+    /// (cell, slot in that cell) of each particle, or NONE.
+    place: Vec<(u32, u32)>,
     around: Vec<[u32; 9]>,
     around_len: Vec<u8>,
+}
+
+/// A particle's shell centre, stored in its cell.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Member {
+    pub x: f32,
+    pub y: f32,
+    pub id: u32,
 }
 
 pub const NONE: u32 = u32::MAX;
@@ -62,24 +75,26 @@ impl ShellGrid {
                 around[c][..list.len()].copy_from_slice(&list);
             }
         }
+        let slots = 8;
         ShellGrid {
             nx,
             ny,
-            cell_w: width / nx as f64,
-            cell_h: height / ny as f64,
-            head: vec![NONE; nx * ny],
-            next: vec![NONE; n],
-            prev: vec![NONE; n],
-            cell_of: vec![NONE; n],
+            inv_cell_w: nx as f64 / width,
+            inv_cell_h: ny as f64 / height,
+            slots,
+            members: vec![Member::default(); nx * ny * slots],
+            counts: vec![0; nx * ny],
+            place: vec![(NONE, NONE); n],
             around,
             around_len,
         }
     }
 
+    /// The cell of a point; points outside the box go to the nearest edge cell.
     #[inline]
     pub fn cell_at(&self, x: f64, y: f64) -> usize {
-        let cx = ((x / self.cell_w) as isize).clamp(0, self.nx as isize - 1) as usize;
-        let cy = ((y / self.cell_h) as isize).clamp(0, self.ny as isize - 1) as usize;
+        let cx = ((x * self.inv_cell_w) as isize).clamp(0, self.nx as isize - 1) as usize;
+        let cy = ((y * self.inv_cell_h) as isize).clamp(0, self.ny as isize - 1) as usize;
         cy * self.nx + cx
     }
 
@@ -89,45 +104,55 @@ impl ShellGrid {
 
     #[inline]
     pub fn contains(&self, i: usize) -> bool {
-        self.cell_of[i] != NONE
+        self.place[i].0 != NONE
     }
 
     #[inline]
-    pub fn insert(&mut self, i: usize, cell: usize) {
-        let h = self.head[cell];
-        self.next[i] = h;
-        self.prev[i] = NONE;
-        if h != NONE {
-            self.prev[h as usize] = i as u32;
+    pub fn insert(&mut self, i: usize, cell: usize, x: f32, y: f32) {
+        if self.counts[cell] as usize == self.slots {
+            self.grow();
         }
-        self.head[cell] = i as u32;
-        self.cell_of[i] = cell as u32;
+        let slot = self.counts[cell] as usize;
+        self.members[cell * self.slots + slot] = Member { x, y, id: i as u32 };
+        self.counts[cell] += 1;
+        self.place[i] = (cell as u32, slot as u32);
     }
 
     #[inline]
     pub fn remove(&mut self, i: usize) {
-        let cell = self.cell_of[i] as usize;
-        let (p, n) = (self.prev[i], self.next[i]);
-        if p != NONE {
-            self.next[p as usize] = n;
-        } else {
-            self.head[cell] = n;
+        let (cell, slot) = self.place[i];
+        let (cell, slot) = (cell as usize, slot as usize);
+        let last = self.counts[cell] as usize - 1;
+        if slot != last {
+            let moved = self.members[cell * self.slots + last];
+            self.members[cell * self.slots + slot] = moved;
+            self.place[moved.id as usize].1 = slot as u32;
         }
-        if n != NONE {
-            self.prev[n as usize] = p;
-        }
-        self.cell_of[i] = NONE;
+        self.counts[cell] -= 1;
+        self.place[i] = (NONE, NONE);
     }
 
-    /// Calls `f` for every particle whose shell centre lies in a cell around `cell`.
+    fn grow(&mut self) {
+        let slots = 2 * self.slots;
+        let mut members = vec![Member::default(); self.counts.len() * slots];
+        for (c, &count) in self.counts.iter().enumerate() {
+            let count = count as usize;
+            members[c * slots..c * slots + count]
+                .copy_from_slice(&self.members[c * self.slots..c * self.slots + count]);
+        }
+        self.members = members;
+        self.slots = slots;
+    }
+
+    /// Calls `f` for every shell centre in the cells around `cell`.
     #[inline]
-    pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(usize)) {
+    pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(&Member)) {
         let len = self.around_len[cell] as usize;
         for &c in &self.around[cell][..len] {
-            let mut k = self.head[c as usize];
-            while k != NONE {
-                f(k as usize);
-                k = self.next[k as usize];
+            let c = c as usize;
+            let start = c * self.slots;
+            for m in &self.members[start..start + self.counts[c] as usize] {
+                f(m);
             }
         }
     }
@@ -144,11 +169,7 @@ pub struct NeighborTable {
 
 impl NeighborTable {
     pub fn new(n: usize, stride: usize) -> Self {
-        NeighborTable {
-            stride,
-            len: vec![0; n],
-            items: vec![0; n * stride],
-        }
+        NeighborTable { stride, len: vec![0; n], items: vec![0; n * stride] }
     }
 
     #[inline(always)]
@@ -166,13 +187,33 @@ impl NeighborTable {
         self.len[i] += 1;
     }
 
-    /// Removes j from i's list (order within a list is not kept).
+    /// Adds the pair (i, j) to both lists when `linked`, without a branch on
+    /// it (whether two shells meet is unpredictable; mispredictions cost more
+    /// than the two stores).
+    #[inline(always)]
+    pub fn link_if(&mut self, i: usize, j: usize, linked: bool) {
+        if self.len[i] as usize == self.stride || self.len[j] as usize == self.stride {
+            self.grow();
+        }
+        let (li, lj) = (self.len[i] as usize, self.len[j] as usize);
+        self.items[i * self.stride + li] = j as u32;
+        self.items[j * self.stride + lj] = i as u32;
+        self.len[i] += linked as u32;
+        self.len[j] += linked as u32;
+    }
+
+    /// Removes j from i's list (order within a list is not kept). The scan
+    /// runs over the whole (short) list, without an early exit to mispredict.
     #[inline]
     pub fn remove(&mut self, i: usize, j: u32) {
         let start = i * self.stride;
         let len = self.len[i] as usize;
         let list = &mut self.items[start..start + len];
-        if let Some(pos) = list.iter().position(|&k| k == j) {
+        let mut pos = usize::MAX;
+        for (k, &item) in list.iter().enumerate() {
+            pos = if item == j { k } else { pos };
+        }
+        if pos != usize::MAX {
             list[pos] = list[len - 1];
             self.len[i] -= 1;
         }
@@ -224,16 +265,22 @@ mod tests {
     #[test]
     fn grid_finds_neighbours_across_the_periodic_seam() {
         let mut g = ShellGrid::new(4, 10.0, 10.0, 2.0, true);
-        g.insert(0, g.cell_at(0.5, 5.0));
-        g.insert(1, g.cell_at(9.5, 5.0));
-        g.insert(2, g.cell_at(5.0, 5.0));
+        for (i, x) in [(0, 0.5), (1, 9.5), (2, 5.0), (3, 0.7)] {
+            g.insert(i, g.cell_at(x, 5.0), x as f32, 5.0);
+        }
         let mut seen = vec![];
-        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
+        g.for_each_around(g.cell_at(0.5, 5.0), |m| seen.push(m.id));
         seen.sort();
-        assert_eq!(seen, vec![0, 1]);
+        assert_eq!(seen, vec![0, 1, 3]);
+        g.remove(0);
+        seen.clear();
+        g.for_each_around(g.cell_at(0.5, 5.0), |m| seen.push(m.id));
+        seen.sort();
+        assert_eq!(seen, vec![1, 3]);
+        g.remove(3);
         g.remove(1);
         seen.clear();
-        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
-        assert_eq!(seen, vec![0]);
+        g.for_each_around(g.cell_at(0.5, 5.0), |m| seen.push(m.id));
+        assert!(seen.is_empty());
     }
 }

@@ -36,12 +36,7 @@ pub struct SystemConfig {
 
 impl Default for SystemConfig {
     fn default() -> Self {
-        SystemConfig {
-            n: 2300,
-            area_fraction: 0.18,
-            aspect_ratio: 1.0,
-            froude: 0.1,
-        }
+        SystemConfig { n: 2300, area_fraction: 0.18, aspect_ratio: 1.0, froude: 0.1 }
     }
 }
 
@@ -81,11 +76,7 @@ pub struct CollisionsConfig {
 
 impl Default for CollisionsConfig {
     fn default() -> Self {
-        CollisionsConfig {
-            qn: None,
-            q: None,
-            pairs: true,
-        }
+        CollisionsConfig { qn: None, q: None, pairs: true }
     }
 }
 
@@ -106,12 +97,7 @@ pub struct RunConfig {
 
 impl Default for RunConfig {
     fn default() -> Self {
-        RunConfig {
-            seed: 1,
-            cycle: 250.0,
-            warmup_cycles: 20,
-            cycles: 100,
-        }
+        RunConfig { seed: 1, cycle: 250.0, warmup_cycles: 20, cycles: 100 }
     }
 }
 
@@ -126,9 +112,7 @@ pub struct MeasureConfig {
 
 impl Default for MeasureConfig {
     fn default() -> Self {
-        MeasureConfig {
-            sample_interval: 0.5,
-        }
+        MeasureConfig { sample_interval: 0.5 }
     }
 }
 
@@ -142,7 +126,7 @@ pub struct EngineConfig {
 
 impl Default for EngineConfig {
     fn default() -> Self {
-        EngineConfig { shell: 0.8 }
+        EngineConfig { shell: 0.6 }
     }
 }
 
@@ -203,27 +187,18 @@ impl Config {
         for o in overrides {
             apply_override(&mut table, o)?;
         }
-        let overridden: Config = serde_path_to_error::deserialize(toml::Value::Table(table))
-            .map_err(|e| {
-                let key = e.path().to_string();
-                let origin = overrides
-                    .iter()
-                    .rev()
-                    .find(|o| o.split('=').next().map(str::trim) == Some(key.as_str()))
-                    .map(|o| format!("--set {o}"))
-                    .unwrap_or_else(|| "--set".into());
-                ConfigError {
-                    origin,
-                    key,
-                    message: first_line(&e.into_inner().to_string()),
-                }
-            })?;
-        overridden.validate().map_err(|mut e| {
-            e.origin = match overrides
+        let overridden: Config = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let key = e.path().to_string();
+            let origin = overrides
                 .iter()
                 .rev()
-                .find(|o| o.split('=').next().map(str::trim) == Some(&e.key))
-            {
+                .find(|o| o.split('=').next().map(str::trim) == Some(key.as_str()))
+                .map(|o| format!("--set {o}"))
+                .unwrap_or_else(|| "--set".into());
+            ConfigError { origin, key, message: first_line(&e.into_inner().to_string()) }
+        })?;
+        overridden.validate().map_err(|mut e| {
+            e.origin = match overrides.iter().rev().find(|o| o.split('=').next().map(str::trim) == Some(&e.key)) {
                 Some(o) => format!("--set {o}"),
                 None => locate(text, name, &e.key),
             };
@@ -295,81 +270,47 @@ impl Config {
 
     /// Checks every value; the first problem found names its key.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let bad = |key: &str, message: String| {
-            Err(ConfigError {
-                origin: String::new(),
-                key: key.into(),
-                message,
-            })
-        };
+        let bad = |key: &str, message: String| Err(ConfigError { origin: String::new(), key: key.into(), message });
         let finite = |key: &str, v: f64| -> Result<(), ConfigError> {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                bad(key, format!("must be a finite number (got {v})"))
-            }
+            if v.is_finite() { Ok(()) } else { bad(key, format!("must be a finite number (got {v})")) }
         };
         let s = &self.system;
         if s.n < 1 {
             return bad("system.n", format!("must be at least 1 (got {})", s.n));
         }
         if s.n > 200_000_000 {
-            return bad(
-                "system.n",
-                format!(
-                    "is too large for one machine (got {}, at most 200000000)",
-                    s.n
-                ),
-            );
+            return bad("system.n", format!("is too large for one machine (got {}, at most 200000000)", s.n));
         }
         finite("system.area_fraction", s.area_fraction)?;
         // 0.9069 is the close packing of disks: nothing denser exists
         if !(s.area_fraction > 0.0 && s.area_fraction < 0.9069) {
             return bad(
                 "system.area_fraction",
-                format!(
-                    "must be in (0, 0.9069), the close-packing limit (got {})",
-                    s.area_fraction
-                ),
+                format!("must be in (0, 0.9069), the close-packing limit (got {})", s.area_fraction),
             );
         }
         finite("system.aspect_ratio", s.aspect_ratio)?;
         if s.aspect_ratio <= 0.0 {
-            return bad(
-                "system.aspect_ratio",
-                format!("must be positive (got {})", s.aspect_ratio),
-            );
+            return bad("system.aspect_ratio", format!("must be positive (got {})", s.aspect_ratio));
         }
         finite("system.froude", s.froude)?;
         if s.froude < 0.0 {
-            return bad(
-                "system.froude",
-                format!("must be 0 (no gravity) or positive (got {})", s.froude),
-            );
+            return bad("system.froude", format!("must be 0 (no gravity) or positive (got {})", s.froude));
         }
         finite("walls.temperature", self.walls.temperature)?;
         if self.walls.temperature <= 0.0 {
-            return bad(
-                "walls.temperature",
-                format!("must be positive (got {})", self.walls.temperature),
-            );
+            return bad("walls.temperature", format!("must be positive (got {})", self.walls.temperature));
         }
         let c = &self.collisions;
         if c.q.is_some() && c.qn.is_some() {
-            return bad(
-                "collisions.q",
-                "give one of collisions.q and collisions.qn, not both".into(),
-            );
+            return bad("collisions.q", "give one of collisions.q and collisions.qn, not both".into());
         }
         if let Some(qn) = c.qn {
             finite("collisions.qn", qn)?;
             if !(qn >= 0.0 && qn < 0.5 * s.n as f64) {
                 return bad(
                     "collisions.qn",
-                    format!(
-                        "must be in [0, N/2) so that q is in [0, 0.5) (got {qn} with N = {})",
-                        s.n
-                    ),
+                    format!("must be in [0, N/2) so that q is in [0, 0.5) (got {qn} with N = {})", s.n),
                 );
             }
         }
@@ -378,9 +319,7 @@ impl Config {
             if !(0.0..0.5).contains(&q) {
                 return bad(
                     "collisions.q",
-                    format!(
-                        "must be in [0, 0.5): the restitution 1 - 2q must be in (0, 1] (got {q})"
-                    ),
+                    format!("must be in [0, 0.5): the restitution 1 - 2q must be in (0, 1] (got {q})"),
                 );
             }
         }
@@ -394,17 +333,11 @@ impl Config {
         }
         finite("measure.sample_interval", self.measure.sample_interval)?;
         if self.measure.sample_interval <= 0.0 {
-            return bad(
-                "measure.sample_interval",
-                format!("must be positive (got {})", self.measure.sample_interval),
-            );
+            return bad("measure.sample_interval", format!("must be positive (got {})", self.measure.sample_interval));
         }
         finite("engine.shell", self.engine.shell)?;
         if !(self.engine.shell >= 0.05 && self.engine.shell <= 10.0) {
-            return bad(
-                "engine.shell",
-                format!("must be in [0.05, 10] σ (got {})", self.engine.shell),
-            );
+            return bad("engine.shell", format!("must be in [0.05, 10] σ (got {})", self.engine.shell));
         }
         // the box must hold a disk, and a periodic channel at least three
         // shell cells across so that every pair has one nearest image
@@ -443,11 +376,7 @@ fn toml_error(text: &str, name: &str, e: toml::de::Error) -> ConfigError {
         }
         None => name.to_string(),
     };
-    ConfigError {
-        origin,
-        key: String::new(),
-        message: e.message().trim().to_string(),
-    }
+    ConfigError { origin, key: String::new(), message: e.message().trim().to_string() }
 }
 
 fn line_col(text: &str, offset: usize) -> (usize, usize) {
@@ -465,10 +394,7 @@ fn locate(text: &str, name: &str, key: &str) -> String {
     let mut table = root.get_ref();
     let parts: Vec<&str> = key.split('.').collect();
     for (k, part) in parts.iter().enumerate() {
-        let Some((_, value)) = table
-            .iter()
-            .find(|(key, _)| key.get_ref().as_ref() == *part)
-        else {
+        let Some((_, value)) = table.iter().find(|(key, _)| key.get_ref().as_ref() == *part) else {
             return name.to_string();
         };
         if k + 1 == parts.len() {
@@ -486,11 +412,7 @@ fn locate(text: &str, name: &str, key: &str) -> String {
 /// Applies one `section.key=value` override; the value is read as TOML, a
 /// bare word as a string.
 fn apply_override(table: &mut toml::Table, spec: &str) -> Result<(), ConfigError> {
-    let err = |message: String| ConfigError {
-        origin: format!("--set {spec}"),
-        key: String::new(),
-        message,
-    };
+    let err = |message: String| ConfigError { origin: format!("--set {spec}"), key: String::new(), message };
     let Some((key, raw)) = spec.split_once('=') else {
         return Err(err("expected section.key=value".into()));
     };
@@ -506,9 +428,7 @@ fn apply_override(table: &mut toml::Table, spec: &str) -> Result<(), ConfigError
     };
     let mut current = table;
     for part in &parts[..parts.len() - 1] {
-        let entry = current
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let entry = current.entry(part.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
         current = match entry {
             toml::Value::Table(t) => t,
             _ => return Err(err(format!("`{part}` is a value, not a section"))),
@@ -534,12 +454,7 @@ mod tests {
 
     #[test]
     fn overrides_are_read_as_toml_or_bare_words() {
-        let sets = [
-            "collisions.qn=8",
-            "walls.sides=periodic",
-            "collisions.pairs=false",
-            "run.cycles = 5",
-        ];
+        let sets = ["collisions.qn=8", "walls.sides=periodic", "collisions.pairs=false", "run.cycles = 5"];
         let c = Config::from_toml("", "", &sets.map(String::from)).unwrap();
         assert_eq!(c.collisions.qn, Some(8.0));
         assert_eq!(c.walls.sides, SideWalls::Periodic);
@@ -556,8 +471,7 @@ mod tests {
 
     #[test]
     fn a_bad_value_from_a_file_names_line_and_column() {
-        let e = Config::from_toml("[system]\nn = 10\narea_fraction = 1.5\n", "c.toml", &[])
-            .unwrap_err();
+        let e = Config::from_toml("[system]\nn = 10\narea_fraction = 1.5\n", "c.toml", &[]).unwrap_err();
         assert_eq!(e.origin, "c.toml:3:17");
         assert_eq!(e.key, "system.area_fraction");
     }

@@ -7,22 +7,14 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
-    #[error(
-        "output folder {0} exists and is not empty: choose another --out, or add --force to overwrite it"
-    )]
+    #[error("output folder {0} exists and is not empty: choose another --out, or add --force to overwrite it")]
     NotEmpty(PathBuf),
     #[error("{0} exists and is not a folder: choose another --out")]
     NotAFolder(PathBuf),
     #[error("cannot create the output folder {path}: {source}")]
-    Create {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Create { path: PathBuf, source: std::io::Error },
     #[error("cannot write {path}: {source}")]
-    Write {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Write { path: PathBuf, source: std::io::Error },
 }
 
 impl OutputError {
@@ -33,6 +25,58 @@ impl OutputError {
     }
 }
 
+/// An output folder being written. Unless [`OutputDir::keep`] is called, the
+/// files written through it are removed when it is dropped (and the folder
+/// too, if it was created for this run), so a failed run leaves nothing
+/// half-written behind.
+pub struct OutputDir {
+    path: PathBuf,
+    created: bool,
+    written: Vec<PathBuf>,
+    keep: bool,
+}
+
+impl OutputDir {
+    /// Opens `dir` for a run: absent (then created) or an empty folder, or
+    /// anything when `force`.
+    pub fn open(dir: &Path, force: bool) -> Result<OutputDir, OutputError> {
+        let created = !dir.exists();
+        prepare_dir(dir, force)?;
+        Ok(OutputDir { path: dir.to_path_buf(), created, written: Vec::new(), keep: false })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Writes one file of the run atomically.
+    pub fn write(&mut self, name: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        let path = self.path.join(name);
+        write_atomic(&path, bytes)?;
+        self.written.push(path);
+        Ok(())
+    }
+
+    /// The run succeeded: keep everything.
+    pub fn keep(mut self) {
+        self.keep = true;
+    }
+}
+
+impl Drop for OutputDir {
+    fn drop(&mut self) {
+        if self.keep {
+            return;
+        }
+        for f in &self.written {
+            let _ = std::fs::remove_file(f);
+        }
+        if self.created {
+            let _ = std::fs::remove_dir(&self.path);
+        }
+    }
+}
+
 /// Makes sure `dir` can receive a run's files: absent (then created) or an
 /// empty folder, or anything when `force`.
 pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), OutputError> {
@@ -40,44 +84,28 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), OutputError> {
         if !dir.is_dir() {
             return Err(OutputError::NotAFolder(dir.to_path_buf()));
         }
-        let empty = std::fs::read_dir(dir)
-            .map(|mut d| d.next().is_none())
-            .unwrap_or(false);
+        let empty = std::fs::read_dir(dir).map(|mut d| d.next().is_none()).unwrap_or(false);
         if !empty && !force {
             return Err(OutputError::NotEmpty(dir.to_path_buf()));
         }
     }
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Create {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Create { path: dir.to_path_buf(), source })?;
     // a folder we cannot write into fails now, not after hours of simulation
-    let probe = tempfile::NamedTempFile::new_in(dir).map_err(|source| OutputError::Create {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    let probe = tempfile::NamedTempFile::new_in(dir)
+        .map_err(|source| OutputError::Create { path: dir.to_path_buf(), source })?;
     drop(probe);
     Ok(())
 }
 
 /// The first free `runs/run-NNNN` under `base`.
 pub fn next_run_dir(base: &Path) -> PathBuf {
-    (1..)
-        .map(|k| base.join(format!("run-{k:04}")))
-        .find(|p| !p.exists())
-        .expect("some run number is free")
+    (1..).map(|k| base.join(format!("run-{k:04}"))).find(|p| !p.exists()).expect("some run number is free")
 }
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
-    let err = |source| OutputError::Write {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let err = |source| OutputError::Write { path: path.to_path_buf(), source };
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(err)?;
     tmp.write_all(bytes).map_err(err)?;
     tmp.as_file().sync_all().map_err(err)?;

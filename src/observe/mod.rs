@@ -13,11 +13,7 @@ pub struct KineticTemperature {
 
 impl KineticTemperature {
     pub fn mean(&self) -> f64 {
-        if self.samples == 0 {
-            f64::NAN
-        } else {
-            self.sum / self.samples as f64
-        }
+        if self.samples == 0 { f64::NAN } else { self.sum / self.samples as f64 }
     }
     pub fn samples(&self) -> u64 {
         self.samples

@@ -1,0 +1,165 @@
+//! `granconv run` as a user meets it: exit codes, messages, output files,
+//! reproducibility. Bad configs are fixtures with the expected message beside
+//! each (tests/fixtures/configs/bad/NAME.toml and NAME.expected).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn granconv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
+}
+
+fn fixtures(kind: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/configs").join(kind)
+}
+
+fn read_summary(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json written");
+    serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
+const SHORT: [&str; 6] = ["--set", "system.n=300", "--set", "run.cycles=2", "--set", "run.cycle=20"];
+
+#[test]
+fn bad_configs_exit_2_with_a_message_naming_the_problem_and_leave_nothing() {
+    let dir = fixtures("bad");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+            continue;
+        }
+        let expected =
+            std::fs::read_to_string(path.with_extension("expected")).expect("each bad fixture has its .expected");
+        let out = tempfile::tempdir().unwrap().path().join("out");
+        let result = granconv(&["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]);
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert_eq!(result.status.code(), Some(2), "{}: {stderr}", path.display());
+        for line in expected.lines().filter(|l| !l.trim().is_empty()) {
+            assert!(stderr.contains(line.trim()), "{}: expected `{line}` in `{stderr}`", path.display());
+        }
+        assert_eq!(stderr.trim().lines().count(), 1, "one-line message: {stderr}");
+        assert!(!out.exists(), "{}: a failed run left {}", path.display(), out.display());
+        checked += 1;
+    }
+    assert!(checked >= 12, "only {checked} fixtures");
+}
+
+#[test]
+fn bad_overrides_and_flags_exit_2_and_name_the_key() {
+    let r = granconv(&["run", "--set", "collisions.q=0.5", "-q"]);
+    assert_eq!(r.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(stderr.contains("--set collisions.q=0.5") && stderr.contains("`collisions.q`"), "{stderr}");
+    let r = granconv(&["run", "--set", "system.typo=1", "-q"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("typo"));
+    let r = granconv(&["run", "--no-such-flag"]);
+    assert_eq!(r.status.code(), Some(2));
+    let r = granconv(&["run", "/no/such/config.toml", "-q"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("cannot read the config file"));
+}
+
+#[test]
+fn a_good_config_runs_and_writes_config_and_summary() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("channel");
+    let config = fixtures("good").join("paper_channel_short.toml");
+    let r = granconv(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains(out.to_str().unwrap()), "names the output folder");
+    let s = read_summary(&out);
+    for key in [
+        "version",
+        "seed",
+        "n",
+        "q",
+        "qn",
+        "width",
+        "height",
+        "gravity",
+        "pair_collisions",
+        "wall_collisions",
+        "events",
+        "collisions_per_particle",
+        "sim_time",
+        "cpu_seconds",
+        "wall_seconds",
+        "collisions_per_second",
+        "momentum_x",
+        "min_distance",
+        "temperature",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    for key in ["initial", "final", "injected", "dissipated", "ledger_error"] {
+        assert!(s["energy"].get(key).is_some(), "summary.json lacks energy.{key}");
+    }
+    assert_eq!(s["n"], 400);
+    assert_eq!(s["seed"], 7);
+    assert_eq!(s["momentum_x"], 0.0, "periodic channel: P_x exactly 0");
+    // 3 cycles of 25 collisions per particle
+    assert_eq!(s["pair_collisions"], 400 * 25 * 3 / 2);
+    assert!(s["energy"]["ledger_error"].as_f64().unwrap() < 1e-10);
+    // the resolved config travels with the results and reads back
+    let written = std::fs::read_to_string(out.join("config.toml")).unwrap();
+    let back = granconv::io::config::Config::from_toml(&written, "config.toml", &[]).unwrap();
+    assert_eq!(back.walls.sides, granconv::boundary::SideWalls::Periodic);
+    assert_eq!(s["config"]["run"]["seed"], 7);
+}
+
+#[test]
+fn same_config_and_seed_give_bit_identical_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut runs = vec![];
+    for name in ["a", "b"] {
+        let out = tmp.path().join(name);
+        let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q"];
+        args.extend(SHORT);
+        assert_eq!(granconv(&args).status.code(), Some(0));
+        let mut s = read_summary(&out);
+        for timing in ["cpu_seconds", "wall_seconds", "collisions_per_second"] {
+            s.as_object_mut().unwrap().remove(timing);
+        }
+        runs.push(s);
+    }
+    assert_eq!(runs[0], runs[1]);
+    // and a different seed gives a different trajectory
+    let out = tmp.path().join("c");
+    let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q", "--set", "run.seed=2"];
+    args.extend(SHORT);
+    assert_eq!(granconv(&args).status.code(), Some(0));
+    assert_ne!(read_summary(&out)["sim_time"], runs[0]["sim_time"]);
+}
+
+#[test]
+fn an_existing_output_folder_is_never_overwritten_without_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("mine");
+    std::fs::create_dir(&out).unwrap();
+    std::fs::write(out.join("precious.txt"), "keep me").unwrap();
+    let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q"];
+    args.extend(SHORT);
+    let r = granconv(&args);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--force"));
+    assert_eq!(std::fs::read_to_string(out.join("precious.txt")).unwrap(), "keep me");
+    assert!(!out.join("summary.json").exists());
+    args.push("--force");
+    assert_eq!(granconv(&args).status.code(), Some(0));
+    assert!(out.join("summary.json").exists());
+}
+
+#[test]
+fn an_output_folder_that_cannot_be_created_is_an_io_failure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let out = file.join("sub");
+    let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q"];
+    args.extend(SHORT);
+    let r = granconv(&args);
+    assert_eq!(r.status.code(), Some(1), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("cannot create the output folder"));
+}
