@@ -35,6 +35,9 @@ pub use init::InitError;
 /// shell's half-side (0: centred on the disk).
 const SHELL_LEAD: f64 = 0.9;
 
+/// Events per disk between two renumberings of the disks in space order.
+const RENUMBER_EVERY: u64 = 50;
+
 /// Disk diameter (the unit of length).
 pub const SIGMA: f64 = 1.0;
 const RADIUS: f64 = 0.5 * SIGMA;
@@ -43,6 +46,20 @@ const RADIUS: f64 = 0.5 * SIGMA;
 /// resolves 6e-14 and holds speeds up to 5e5, far beyond any granular gas.
 const VX_SCALE: f64 = 17_592_186_044_416.0;
 const VX_UNIT: f64 = 1.0 / VX_SCALE;
+
+/// Interleaves the bits of x and y (Z-order curve).
+fn morton(x: u32, y: u32) -> u64 {
+    fn spread(v: u32) -> u64 {
+        let mut v = v as u64;
+        v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
+        v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
+        v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
+        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+        v = (v | (v << 1)) & 0x5555_5555_5555_5555;
+        v
+    }
+    spread(x) | (spread(y) << 1)
+}
 
 #[inline(always)]
 fn vx_to_fixed(v: f64) -> i64 {
@@ -203,6 +220,7 @@ pub struct Simulation {
     initial_energy: f64,
     sample_interval: f64,
     samples_taken: u64,
+    next_renumbering: u64,
     // constants derived from params for the hot path
     half_g: f64,
     x_lo: f64,
@@ -239,6 +257,7 @@ impl Simulation {
             initial_energy: 0.0,
             sample_interval: f64::INFINITY,
             samples_taken: 0,
+            next_renumbering: 0,
             disks,
             params,
         };
@@ -362,6 +381,10 @@ impl Simulation {
             };
             if done {
                 return Ok(());
+            }
+            if self.counters.events >= self.next_renumbering {
+                self.renumber_spatially();
+                self.next_renumbering = self.counters.events + RENUMBER_EVERY * self.n() as u64;
             }
             let (t, i) = self.calendar.peek_next();
             if let Stop::Time(t_stop) = stop
@@ -580,6 +603,52 @@ impl Simulation {
         });
     }
 
+    /// Renumbers the disks along a Z-order curve of their shell cells, so
+    /// that disks near in space are near in memory and an event touches few
+    /// cache lines. Flows (convection rolls) scramble any order within a few
+    /// cycles; doing this every few dozen events per disk costs about 1%.
+    /// The trajectory does not depend on the numbering.
+    fn renumber_spatially(&mut self) {
+        let n = self.n();
+        let nx = self.grid.cells().0;
+        let keys: Vec<u64> = (0..n)
+            .map(|i| {
+                let cell = self.shell_cell(self.shell_centre(i));
+                morton((cell % nx) as u32, (cell / nx) as u32)
+            })
+            .collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        order.sort_unstable_by_key(|&i| (keys[i as usize], i));
+        let mut new_index = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old as usize] = new as u32;
+        }
+        let disks: Vec<Disk> = order
+            .iter()
+            .map(|&old| {
+                let mut d = self.disks[old as usize];
+                if (d.partner as usize) < n {
+                    d.partner = new_index[d.partner as usize];
+                }
+                d
+            })
+            .collect();
+        self.disks = disks;
+        self.neighbors = self.neighbors.renumbered(&order, &new_index);
+        self.grid.clear();
+        for i in 0..n {
+            let c = self.disks[i].shell;
+            let cell = self.shell_cell(self.shell_centre(i));
+            self.grid.insert(i, cell, c[0], c[1]);
+        }
+        let times: Vec<f64> = order.iter().map(|&old| self.calendar.time_of(old as usize)).collect();
+        self.calendar = Calendar::new(n);
+        for (i, &t) in times.iter().enumerate() {
+            self.calendar.set(i, t);
+        }
+        self.calendar.rebuild();
+    }
+
     #[inline(always)]
     fn shell_centre(&self, i: usize) -> [f64; 2] {
         let c = self.disks[i].shell;
@@ -651,5 +720,70 @@ impl Simulation {
         d.partner = best;
         d.partner_count = partner_count;
         self.calendar.set(i, now + best_t);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params(sides: SideWalls) -> Params {
+        Params {
+            n: 600,
+            width: 40.0,
+            height: 40.0,
+            gravity: 0.01,
+            restitution: 0.95,
+            bottom: HorizontalWall::Thermal,
+            top: HorizontalWall::Elastic,
+            sides,
+            wall_temperature: 1.0,
+            pair_collisions: true,
+            shell: 0.6,
+            seed: 11,
+        }
+    }
+
+    #[test]
+    fn renumbering_the_disks_does_not_change_the_trajectory() {
+        for sides in [SideWalls::Elastic, SideWalls::Periodic] {
+            let mut a = Simulation::new(params(sides)).unwrap();
+            let mut b = Simulation::new(params(sides)).unwrap();
+            a.run(Stop::PairCollisions(50_000), &mut ()).unwrap();
+            b.run(Stop::PairCollisions(50_000), &mut ()).unwrap();
+            b.renumber_spatially();
+            // reverse the order too, so that the numbering really changes
+            b.disks.reverse();
+            let n = b.n() as u32;
+            let order: Vec<u32> = (0..n).rev().collect();
+            let new_index: Vec<u32> = (0..n).map(|k| n - 1 - k).collect();
+            for d in &mut b.disks {
+                if d.partner < n {
+                    d.partner = n - 1 - d.partner;
+                }
+            }
+            b.neighbors = b.neighbors.renumbered(&order, &new_index);
+            b.grid.clear();
+            for i in 0..b.n() {
+                let c = b.disks[i].shell;
+                let cell = b.shell_cell(b.shell_centre(i));
+                b.grid.insert(i, cell, c[0], c[1]);
+            }
+            let times: Vec<f64> = order.iter().map(|&o| b.calendar.time_of(o as usize)).collect();
+            b.calendar = Calendar::new(b.n());
+            for (i, &t) in times.iter().enumerate() {
+                b.calendar.set(i, t);
+            }
+            b.calendar.rebuild();
+            a.run(Stop::PairCollisions(150_000), &mut ()).unwrap();
+            b.run(Stop::PairCollisions(150_000), &mut ()).unwrap();
+            assert_eq!(a.time(), b.time());
+            assert_eq!(a.counters().wall_collisions, b.counters().wall_collisions);
+            let mut ea: Vec<(u32, u64)> = a.disks.iter().map(|d| (d.id, d.x.to_bits())).collect();
+            let mut eb: Vec<(u32, u64)> = b.disks.iter().map(|d| (d.id, d.x.to_bits())).collect();
+            ea.sort();
+            eb.sort();
+            assert_eq!(ea, eb, "{sides:?}");
+        }
     }
 }

@@ -102,6 +102,12 @@ impl ShellGrid {
         (self.nx, self.ny)
     }
 
+    /// Empties every cell, keeping the layout.
+    pub fn clear(&mut self) {
+        self.counts.iter_mut().for_each(|c| *c = 0);
+        self.place.iter_mut().for_each(|p| *p = (NONE, NONE));
+    }
+
     #[inline]
     pub fn contains(&self, i: usize) -> bool {
         self.place[i].0 != NONE
@@ -170,6 +176,17 @@ pub struct NeighborTable {
 impl NeighborTable {
     pub fn new(n: usize, stride: usize) -> Self {
         NeighborTable { stride, len: vec![0; n], items: vec![0; n * stride] }
+    }
+
+    /// The same lists with particle k renamed `new_index[k]`.
+    pub fn renumbered(&self, order: &[u32], new_index: &[u32]) -> NeighborTable {
+        let mut table = NeighborTable::new(self.len.len(), self.stride);
+        for (new, &old) in order.iter().enumerate() {
+            for &j in self.of(old as usize) {
+                table.push(new, new_index[j as usize]);
+            }
+        }
+        table
     }
 
     #[inline(always)]
