@@ -8,4 +8,5 @@ pub mod collision;
 pub mod engine;
 pub mod io;
 pub mod observe;
+pub mod plot;
 pub mod run;

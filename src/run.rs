@@ -7,8 +7,9 @@
 //! stopping and resuming the event loop does not change the trajectory.
 
 use crate::engine::{Counters, InitError, RunError, Simulation, Stop};
+use crate::io::config::MeasureConfig;
 use crate::io::config::{Config, Resolved};
-use crate::observe::KineticTemperature;
+use crate::observe::fields::{FieldSampler, Measurements};
 use serde::Serialize;
 use std::time::Instant;
 
@@ -35,6 +36,74 @@ pub enum JobError {
     Init(#[from] InitError),
     #[error(transparent)]
     Run(#[from] RunError),
+    #[error("cannot write a snapshot: {0}")]
+    Snapshot(std::io::Error),
+}
+
+/// Receives particle snapshots during the measured cycles.
+pub trait SnapshotSink {
+    fn frame(&mut self, sim: &Simulation) -> std::io::Result<()>;
+}
+
+/// The scalar measurements of a run, each with its standard error.
+#[derive(Clone, Debug, Serialize)]
+pub struct MeasuredScalars {
+    pub delta: f64,
+    pub delta_err: f64,
+    pub t_bottom: f64,
+    pub t_bottom_err: f64,
+    pub t_top: f64,
+    pub t_top_err: f64,
+    pub heat_flux_base: f64,
+    pub heat_flux_base_err: f64,
+    pub dissipation_rate: f64,
+    pub dissipation_rate_err: f64,
+    pub circulation: f64,
+    pub circulation_err: f64,
+    pub circulation_of_mean_field: f64,
+    pub c_tot: f64,
+    pub c_tot_err: f64,
+    pub c_tot_over_t: f64,
+    pub c_tot_over_t_err: f64,
+    /// Granular temperature of the whole box, with window-averaged cell velocities.
+    pub granular_temperature: f64,
+    pub granular_temperature_err: f64,
+    pub windows: usize,
+    pub samples: u64,
+}
+
+impl MeasuredScalars {
+    fn of(m: &Measurements) -> Self {
+        MeasuredScalars {
+            delta: m.delta.mean,
+            delta_err: m.delta.err,
+            t_bottom: m.t_bottom.mean,
+            t_bottom_err: m.t_bottom.err,
+            t_top: m.t_top.mean,
+            t_top_err: m.t_top.err,
+            heat_flux_base: m.heat_flux_base.mean,
+            heat_flux_base_err: m.heat_flux_base.err,
+            dissipation_rate: m.dissipation_rate.mean,
+            dissipation_rate_err: m.dissipation_rate.err,
+            circulation: m.circulation.mean,
+            circulation_err: m.circulation.err,
+            circulation_of_mean_field: m.circulation_of_mean_field,
+            c_tot: m.c_tot.mean,
+            c_tot_err: m.c_tot.err,
+            c_tot_over_t: m.c_tot_over_t.mean,
+            c_tot_over_t_err: m.c_tot_over_t.err,
+            granular_temperature: m.temperature.mean,
+            granular_temperature_err: m.temperature.err,
+            windows: m.windows.len(),
+            samples: m.samples,
+        }
+    }
+}
+
+/// A finished run: the summary and the measured fields.
+pub struct RunResult {
+    pub summary: Summary,
+    pub measurements: Measurements,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -77,7 +146,8 @@ pub struct Summary {
     pub min_distance: f64,
     /// Mean kinetic temperature over the measured cycles, at uniform times.
     pub temperature: f64,
-    pub temperature_samples: u64,
+    #[serde(flatten)]
+    pub measured: MeasuredScalars,
     /// The resolved config the run used.
     pub config: Config,
 }
@@ -107,42 +177,67 @@ fn stop_at(config: &Config, per_particle: f64) -> Stop {
 }
 
 /// Runs the whole job; `progress` is called a few hundred times.
-pub fn execute(config: &Config, progress: &mut dyn FnMut(Progress)) -> Result<Summary, JobError> {
+pub fn execute(
+    config: &Config,
+    progress: &mut dyn FnMut(Progress),
+    mut snapshots: Option<&mut dyn SnapshotSink>,
+) -> Result<RunResult, JobError> {
     let Resolved { params, q, qn } = config.resolve();
     let wall_start = Instant::now();
     let mut sim = Simulation::new(params.clone())?;
     sim.set_sample_interval(config.measure.sample_interval);
     let cpu_start = thread_cpu_seconds();
+    let cycle = config.run.cycle;
     let warmup = config.run.warmup_cycles as f64;
     let total = warmup + config.run.cycles as f64;
     let pairs = config.collisions.pairs;
-    let chunk = (total / 400.0).clamp(0.01, 0.25) * config.run.cycle;
+    let chunk = (total / 400.0).clamp(0.01, 0.25) * cycle;
+    // advances to `until` collisions per particle in progress-sized chunks
     let mut step =
-        |sim: &mut Simulation, until: f64, phase: Phase, obs: &mut KineticTemperature| -> Result<(), JobError> {
+        |sim: &mut Simulation, until: f64, phase: Phase, obs: Option<&mut FieldSampler>| -> Result<(), JobError> {
             let mut at = clock(sim, pairs);
-            while at < until - 1e-12 {
+            let mut obs = obs;
+            while at < until - 1e-9 * cycle {
                 let next = (at + chunk).min(until);
-                match phase {
-                    Phase::Warmup => sim.run(stop_at(config, next), &mut ())?,
-                    Phase::Measure => sim.run(stop_at(config, next), obs)?,
+                match obs.as_deref_mut() {
+                    None => sim.run(stop_at(config, next), &mut ())?,
+                    Some(o) => sim.run(stop_at(config, next), o)?,
                 }
                 at = next;
                 progress(Progress {
                     phase,
-                    cycles_done: at / config.run.cycle,
+                    cycles_done: at / cycle,
                     cycles_total: total,
                     pair_collisions: sim.counters().pair_collisions,
                 });
             }
             Ok(())
         };
-    let mut temperature = KineticTemperature::default();
-    step(&mut sim, warmup * config.run.cycle, Phase::Warmup, &mut temperature)?;
-    step(&mut sim, total * config.run.cycle, Phase::Measure, &mut temperature)?;
+    step(&mut sim, warmup * cycle, Phase::Warmup, None)?;
+    let m = &config.measure;
+    let mut sampler = FieldSampler::new(
+        &sim,
+        MeasureConfig::grid_cells(m.grid),
+        MeasureConfig::grid_cells(m.circulation_grid),
+        MeasureConfig::grid_cells(m.correlation_grid),
+    );
+    for k in 1..=config.run.cycles {
+        step(&mut sim, (warmup + k as f64) * cycle, Phase::Measure, Some(&mut sampler))?;
+        if k % m.window_cycles as u64 == 0 {
+            sampler.end_window(&sim);
+        }
+        if m.snapshot_every > 0
+            && k % m.snapshot_every as u64 == 0
+            && let Some(sink) = snapshots.as_deref_mut()
+        {
+            sink.frame(&sim).map_err(JobError::Snapshot)?;
+        }
+    }
+    let measurements = sampler.finish();
     let cpu_seconds = thread_cpu_seconds() - cpu_start;
     let c: Counters = *sim.counters();
     let final_energy = sim.total_energy();
-    Ok(Summary {
+    let summary = Summary {
         version: env!("CARGO_PKG_VERSION").to_string(),
         seed: config.run.seed,
         n: params.n,
@@ -173,8 +268,9 @@ pub fn execute(config: &Config, progress: &mut dyn FnMut(Progress)) -> Result<Su
         },
         momentum_x: sim.momentum_x(),
         min_distance: sim.min_distance(),
-        temperature: temperature.mean(),
-        temperature_samples: temperature.samples(),
+        temperature: measurements.kinetic_temperature,
+        measured: MeasuredScalars::of(&measurements),
         config: config.clone(),
-    })
+    };
+    Ok(RunResult { summary, measurements })
 }

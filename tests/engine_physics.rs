@@ -169,13 +169,32 @@ fn ideal_gas_under_gravity_follows_the_barometric_law_at_the_wall_temperature() 
     assert!(profile.samples > 100, "{} samples", profile.samples);
 }
 
+/// Kinetic temperature Σv²/2N at each sample.
+#[derive(Default)]
+struct TemperatureSeries(Vec<f64>);
+
+impl Observer for TemperatureSeries {
+    fn sample(&mut self, sim: &Simulation, time: f64) {
+        let v2: f64 = (0..sim.n())
+            .map(|i| {
+                let s = sim.state_at(i, time);
+                s.vx * s.vx + s.vy * s.vy
+            })
+            .sum();
+        self.0.push(v2 / (2 * sim.n()) as f64);
+    }
+}
+
 #[test]
 fn elastic_disks_with_a_thermal_base_equilibrate_at_the_wall_temperature() {
-    let mut s = sim(&["system.n=500", "collisions.q=0.0"]);
-    s.run(Stop::PairCollisions(500_000), &mut ()).unwrap();
-    s.set_sample_interval(5.0);
-    let mut t = granconv::observe::KineticTemperature::default();
-    s.run(Stop::PairCollisions(2_500_000), &mut t).unwrap();
-    assert!(t.samples() > 300);
-    assert!((t.mean() - 1.0).abs() < 0.01, "T = {}", t.mean());
+    // few disks: the error of the time-averaged temperature falls as
+    // 1/sqrt(duration) at a cost ∝ N (see tests/measurements.rs)
+    let mut s = sim(&["system.n=100", "collisions.q=0.0"]);
+    s.run(Stop::PairCollisions(200_000), &mut ()).unwrap();
+    s.set_sample_interval(2.0);
+    let mut t = TemperatureSeries::default();
+    s.run(Stop::PairCollisions(4_200_000), &mut t).unwrap();
+    let (mean, err) = granconv::observe::stats::block_mean_error(&t.0);
+    assert!(err < 0.005, "too short to test 1%: error {err}");
+    assert!((mean - 1.0).abs() < 0.01 && (mean - 1.0).abs() < 4.0 * err, "T = {mean} ± {err}");
 }

@@ -3,6 +3,7 @@
 //! 1 any other failure; each failure prints one line saying what to do.
 
 mod bench;
+mod plot_cmd;
 mod progress;
 mod run_cmd;
 
@@ -26,6 +27,8 @@ enum Command {
     Run(run_cmd::RunArgs),
     /// Measure pair collisions per CPU second at several system sizes.
     Bench(bench::BenchArgs),
+    /// Redraw the pictures of a finished run from its files.
+    Plot(plot_cmd::PlotArgs),
 }
 
 /// A failure, sorted by whose it is.
@@ -62,7 +65,7 @@ impl From<crate::run::JobError> for CliError {
     fn from(e: crate::run::JobError) -> Self {
         match e {
             crate::run::JobError::Init(e) => CliError::Input(e.to_string()),
-            crate::run::JobError::Run(e) => CliError::Failure(e.to_string()),
+            e @ (crate::run::JobError::Run(_) | crate::run::JobError::Snapshot(_)) => CliError::Failure(e.to_string()),
         }
     }
 }
@@ -80,6 +83,7 @@ pub fn main() -> i32 {
     let result = match cli.command {
         Command::Run(args) => run_cmd::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Plot(args) => plot_cmd::run(args),
     };
     match result {
         Ok(()) => 0,

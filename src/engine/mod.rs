@@ -366,6 +366,12 @@ impl Simulation {
         best
     }
 
+    /// Number of disk i in the initial state (indices change when the disks
+    /// are renumbered; ids never do).
+    pub fn disk_id(&self, i: usize) -> u32 {
+        self.disks[i].id
+    }
+
     /// Mean length of the neighbour lists (a cost indicator for benchmarks).
     pub fn mean_neighbors(&self) -> f64 {
         (0..self.n()).map(|i| self.neighbors.of(i).len()).sum::<usize>() as f64 / self.n() as f64

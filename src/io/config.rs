@@ -104,15 +104,39 @@ impl Default for RunConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MeasureConfig {
+    /// Cells [nx, ny] of the main grid: fields, profiles and Δ.
+    pub grid: [i64; 2],
+    /// Cells of the coarse grid on which the circulation Φ is measured.
+    pub circulation_grid: [i64; 2],
+    /// Cells of the grid on which the velocity correlation C_tot is measured.
+    pub correlation_grid: [i64; 2],
     /// Time between samples of the fields (uniform in time, never at events).
     /// The default, 0.5, is about half the mean free time of the paper's gas
     /// at T = 1.
     pub sample_interval: f64,
+    /// Cycles in one averaging window (the paper: one cycle of 250
+    /// collisions per particle); run.cycles must be a multiple of it.
+    pub window_cycles: i64,
+    /// Write a particle snapshot every this many measured cycles (0: none).
+    pub snapshot_every: i64,
 }
 
 impl Default for MeasureConfig {
     fn default() -> Self {
-        MeasureConfig { sample_interval: 0.5 }
+        MeasureConfig {
+            grid: [20, 20],
+            circulation_grid: [10, 10],
+            correlation_grid: [10, 10],
+            sample_interval: 0.5,
+            window_cycles: 1,
+            snapshot_every: 0,
+        }
+    }
+}
+
+impl MeasureConfig {
+    pub fn grid_cells(g: [i64; 2]) -> [usize; 2] {
+        [g[0] as usize, g[1] as usize]
     }
 }
 
@@ -335,13 +359,48 @@ impl Config {
         if self.measure.sample_interval <= 0.0 {
             return bad("measure.sample_interval", format!("must be positive (got {})", self.measure.sample_interval));
         }
+        let (w, h) = (self.width(), self.height());
+        let m = &self.measure;
+        for (key, g, min) in [
+            ("measure.grid", m.grid, 1),
+            ("measure.circulation_grid", m.circulation_grid, 2),
+            ("measure.correlation_grid", m.correlation_grid, 1),
+        ] {
+            if g[0] < min || g[1] < min {
+                return bad(key, format!("needs at least {min} cells each way (got [{}, {}])", g[0], g[1]));
+            }
+            // a cell narrower than a disk holds no meaningful average
+            if g[0] as f64 > w || g[1] as f64 > h {
+                return bad(
+                    key,
+                    format!(
+                        "[{}, {}] cells do not fit the {w:.2} x {h:.2} box: cells must be at least one disk diameter wide",
+                        g[0], g[1]
+                    ),
+                );
+            }
+        }
+        if m.window_cycles < 1 {
+            return bad("measure.window_cycles", format!("must be at least 1 (got {})", m.window_cycles));
+        }
+        if !r.cycles.is_multiple_of(m.window_cycles as u64) {
+            return bad(
+                "measure.window_cycles",
+                format!("run.cycles ({}) must be a multiple of measure.window_cycles ({})", r.cycles, m.window_cycles),
+            );
+        }
+        if m.snapshot_every < 0 {
+            return bad(
+                "measure.snapshot_every",
+                format!("must be 0 (no snapshots) or positive (got {})", m.snapshot_every),
+            );
+        }
         finite("engine.shell", self.engine.shell)?;
         if !(self.engine.shell >= 0.05 && self.engine.shell <= 10.0) {
             return bad("engine.shell", format!("must be in [0.05, 10] σ (got {})", self.engine.shell));
         }
         // the box must hold a disk, and a periodic channel at least three
         // shell cells across so that every pair has one nearest image
-        let (w, h) = (self.width(), self.height());
         if h < 1.0 || w < 1.0 {
             return bad(
                 "system.n",

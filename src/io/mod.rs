@@ -1,4 +1,8 @@
 //! Input and output: the config, the output folder and the files in it.
 
 pub mod config;
+pub mod csv;
+pub mod dump;
+pub mod npz;
 pub mod output;
+pub mod vti;

@@ -1,5 +1,11 @@
 //! Observers: measurements that subscribe to the engine's uniform-time
-//! samples and its counters. They read the system and never change it.
+//! samples and wall hits, and read its counters. They look at the system
+//! and never change it.
+
+pub mod circulation;
+pub mod correlation;
+pub mod fields;
+pub mod stats;
 
 use crate::engine::{Observer, Simulation};
 

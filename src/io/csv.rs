@@ -1,0 +1,44 @@
+//! CSV tables (pandas and polars read them as they are): the height
+//! profiles and one row per averaging window. A `#` comment line first says
+//! which run made them; read with `pd.read_csv(path, comment="#")`.
+
+use crate::observe::fields::{ProfileRow, WindowRecord};
+use std::fmt::Write;
+
+fn value(v: f64) -> String {
+    if v.is_finite() { format!("{v}") } else { String::new() }
+}
+
+pub fn profiles_csv(rows: &[ProfileRow], comment: &str) -> String {
+    let mut s = format!("# {comment}\nheight,density,area_fraction,T_x,T_y,T,ux,uy\n");
+    for r in rows {
+        let fields =
+            [r.height, r.density, r.area_fraction, r.temperature_x, r.temperature_y, r.temperature, r.ux, r.uy];
+        let _ = writeln!(s, "{}", fields.map(value).join(","));
+    }
+    s
+}
+
+pub fn windows_csv(rows: &[WindowRecord], comment: &str) -> String {
+    let mut s = format!(
+        "# {comment}\nwindow,time,collisions_per_particle,delta,t_bottom,t_top,heat_flux_base,dissipation_rate,circulation,c_tot,c_tot_over_t,temperature,energy\n"
+    );
+    for w in rows {
+        let fields = [
+            w.time,
+            w.collisions_per_particle,
+            w.delta,
+            w.t_bottom,
+            w.t_top,
+            w.heat_flux_base,
+            w.dissipation_rate,
+            w.circulation,
+            w.c_tot,
+            w.c_tot_over_t,
+            w.temperature,
+            w.energy,
+        ];
+        let _ = writeln!(s, "{},{}", w.index, fields.map(value).join(","));
+    }
+    s
+}

@@ -1,0 +1,54 @@
+//! fields.vti: the averaged fields as VTK XML ImageData (ParaView), one
+//! value per cell; x runs fastest, as in VTK. Empty cells (never visited)
+//! hold 0 for the fields that are undefined there; `count` tells them apart.
+
+use crate::observe::fields::Field;
+use std::fmt::Write;
+
+fn finite(v: f64) -> f64 {
+    if v.is_finite() { v } else { 0.0 }
+}
+
+pub fn fields_vti(f: &Field, comment: &str) -> String {
+    let (nx, ny) = (f.grid.nx, f.grid.ny);
+    let mut s = String::new();
+    let _ = writeln!(s, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(s, "<!-- {} -->", comment.replace("--", "- -"));
+    let _ = writeln!(s, "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\">");
+    let _ = writeln!(
+        s,
+        "  <ImageData WholeExtent=\"0 {nx} 0 {ny} 0 0\" Origin=\"0 0 0\" Spacing=\"{} {} 1\">",
+        f.grid.dx(),
+        f.grid.dy()
+    );
+    let _ = writeln!(s, "    <Piece Extent=\"0 {nx} 0 {ny} 0 0\">");
+    let _ = writeln!(s, "      <CellData Scalars=\"density\" Vectors=\"velocity\">");
+    let scalar = |s: &mut String, name: &str, values: &[f64]| {
+        let _ = write!(s, "        <DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">");
+        for v in values {
+            let _ = write!(s, " {}", finite(*v));
+        }
+        let _ = writeln!(s, " </DataArray>");
+    };
+    scalar(&mut s, "density", &f.number_density);
+    scalar(&mut s, "area_fraction", &f.area_fraction);
+    scalar(&mut s, "temperature", &f.temperature);
+    scalar(&mut s, "temperature_x", &f.temperature_x);
+    scalar(&mut s, "temperature_y", &f.temperature_y);
+    scalar(&mut s, "count", &f.mean_count);
+    let vector = |s: &mut String, name: &str, scale: &dyn Fn(usize) -> f64| {
+        let _ =
+            write!(s, "        <DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"3\" format=\"ascii\">");
+        for c in 0..nx * ny {
+            let _ = write!(s, " {} {} 0", finite(f.ux[c] * scale(c)), finite(f.uy[c] * scale(c)));
+        }
+        let _ = writeln!(s, " </DataArray>");
+    };
+    vector(&mut s, "velocity", &|_| 1.0);
+    vector(&mut s, "mass_flux", &|c| f.number_density[c]);
+    let _ = writeln!(s, "      </CellData>");
+    let _ = writeln!(s, "    </Piece>");
+    let _ = writeln!(s, "  </ImageData>");
+    let _ = writeln!(s, "</VTKFile>");
+    s
+}

@@ -1,0 +1,428 @@
+//! Hydrodynamic fields on grids of cells, sampled at uniform times and
+//! averaged over windows (MODEL.md, "Fields" and "Scalar observables").
+//!
+//! Each sample adds every disk's velocity to its cell: count, Σv, Σv². At the
+//! end of a window (a whole number of cycles of collisions per particle) the
+//! window's fields follow: u = Σv / Σcount (mass-weighted), and the granular
+//! temperature T = ½ <|v - u|²> with u that window's mean velocity of the
+//! cell, so that a roll drifting between windows does not count as heat.
+//! Over the run, the fields are the count-weighted averages of the windows.
+//!
+//! Three grids are kept: the main one for the fields and Δ, a coarse one for
+//! the circulation Φ, and one for the correlation C_tot.
+
+use super::circulation::circulation;
+use super::correlation::correlation;
+use super::stats::block_mean_error;
+use crate::engine::{Counters, Observer, Simulation};
+use serde::Serialize;
+
+/// A grid of nx × ny cells tiling the box; cell (i, j) has index j·nx + i,
+/// row 0 at the bottom.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Grid {
+    pub nx: usize,
+    pub ny: usize,
+    pub width: f64,
+    pub height: f64,
+}
+
+impl Grid {
+    pub fn cells(&self) -> usize {
+        self.nx * self.ny
+    }
+    pub fn dx(&self) -> f64 {
+        self.width / self.nx as f64
+    }
+    pub fn dy(&self) -> f64 {
+        self.height / self.ny as f64
+    }
+    #[inline]
+    pub fn cell_of(&self, x: f64, y: f64) -> usize {
+        let i = ((x / self.width * self.nx as f64) as usize).min(self.nx - 1);
+        let j = ((y / self.height * self.ny as f64) as usize).min(self.ny - 1);
+        j * self.nx + i
+    }
+    /// Cell centres along x and along y.
+    pub fn centres(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            (0..self.nx).map(|i| (i as f64 + 0.5) * self.dx()).collect(),
+            (0..self.ny).map(|j| (j as f64 + 0.5) * self.dy()).collect(),
+        )
+    }
+}
+
+/// Per-cell sums over samples.
+#[derive(Clone, Debug)]
+struct CellSums {
+    count: Vec<f64>,
+    sx: Vec<f64>,
+    sy: Vec<f64>,
+    sxx: Vec<f64>,
+    syy: Vec<f64>,
+}
+
+impl CellSums {
+    fn new(cells: usize) -> Self {
+        CellSums {
+            count: vec![0.0; cells],
+            sx: vec![0.0; cells],
+            sy: vec![0.0; cells],
+            sxx: vec![0.0; cells],
+            syy: vec![0.0; cells],
+        }
+    }
+    #[inline]
+    fn add(&mut self, c: usize, vx: f64, vy: f64) {
+        self.count[c] += 1.0;
+        self.sx[c] += vx;
+        self.sy[c] += vy;
+        self.sxx[c] += vx * vx;
+        self.syy[c] += vy * vy;
+    }
+    fn clear(&mut self) {
+        for v in [&mut self.count, &mut self.sx, &mut self.sy, &mut self.sxx, &mut self.syy] {
+            v.iter_mut().for_each(|x| *x = 0.0);
+        }
+    }
+    /// Mean velocity of each cell (0 in an empty cell).
+    fn velocity(&self) -> (Vec<f64>, Vec<f64>) {
+        let mean = |s: &[f64]| -> Vec<f64> {
+            s.iter().zip(&self.count).map(|(s, &n)| if n > 0.0 { s / n } else { 0.0 }).collect()
+        };
+        (mean(&self.sx), mean(&self.sy))
+    }
+    /// Σ (v - u)² of each cell, per component, with u the cell's mean.
+    fn thermal(&self) -> (Vec<f64>, Vec<f64>) {
+        let (ux, uy) = self.velocity();
+        let tx = (0..self.count.len()).map(|c| (self.sxx[c] - self.count[c] * ux[c] * ux[c]).max(0.0)).collect();
+        let ty = (0..self.count.len()).map(|c| (self.syy[c] - self.count[c] * uy[c] * uy[c]).max(0.0)).collect();
+        (tx, ty)
+    }
+}
+
+/// One window's scalars (a row of windows.csv).
+#[derive(Clone, Debug, Serialize)]
+pub struct WindowRecord {
+    pub index: usize,
+    pub time: f64,
+    pub collisions_per_particle: f64,
+    pub delta: f64,
+    pub t_bottom: f64,
+    pub t_top: f64,
+    pub heat_flux_base: f64,
+    pub dissipation_rate: f64,
+    pub circulation: f64,
+    pub c_tot: f64,
+    pub c_tot_over_t: f64,
+    /// Count-weighted mean granular temperature of the window.
+    pub temperature: f64,
+    /// Total energy at the end of the window.
+    pub energy: f64,
+}
+
+/// Fields averaged over the measured part of the run, on one grid.
+#[derive(Clone, Debug)]
+pub struct Field {
+    pub grid: Grid,
+    /// Mean number of disks per cell at a sample.
+    pub mean_count: Vec<f64>,
+    pub number_density: Vec<f64>,
+    pub area_fraction: Vec<f64>,
+    pub ux: Vec<f64>,
+    pub uy: Vec<f64>,
+    pub temperature_x: Vec<f64>,
+    pub temperature_y: Vec<f64>,
+    pub temperature: Vec<f64>,
+}
+
+/// One row of the horizontal averages (profiles.csv).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct ProfileRow {
+    pub height: f64,
+    pub density: f64,
+    pub area_fraction: f64,
+    #[serde(rename = "T_x")]
+    pub temperature_x: f64,
+    #[serde(rename = "T_y")]
+    pub temperature_y: f64,
+    #[serde(rename = "T")]
+    pub temperature: f64,
+    pub ux: f64,
+    pub uy: f64,
+}
+
+impl Field {
+    /// Row averages versus height: densities averaged over the row, the
+    /// temperatures and velocities weighted by the number of disks.
+    pub fn profiles(&self) -> Vec<ProfileRow> {
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        (0..ny)
+            .map(|j| {
+                let cells = j * nx..(j + 1) * nx;
+                let n: f64 = cells.clone().map(|c| self.mean_count[c]).sum();
+                let weighted = |f: &[f64]| -> f64 {
+                    if n > 0.0 {
+                        cells
+                            .clone()
+                            .filter(|&c| self.mean_count[c] > 0.0)
+                            .map(|c| f[c] * self.mean_count[c])
+                            .sum::<f64>()
+                            / n
+                    } else {
+                        f64::NAN
+                    }
+                };
+                let (tx, ty) = (weighted(&self.temperature_x), weighted(&self.temperature_y));
+                ProfileRow {
+                    height: (j as f64 + 0.5) * self.grid.dy(),
+                    density: cells.clone().map(|c| self.number_density[c]).sum::<f64>() / nx as f64,
+                    area_fraction: cells.clone().map(|c| self.area_fraction[c]).sum::<f64>() / nx as f64,
+                    temperature_x: tx,
+                    temperature_y: ty,
+                    temperature: 0.5 * (tx + ty),
+                    ux: weighted(&self.ux),
+                    uy: weighted(&self.uy),
+                }
+            })
+            .collect()
+    }
+}
+
+/// A value with its standard error.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Estimate {
+    pub mean: f64,
+    pub err: f64,
+}
+
+impl Estimate {
+    fn of(values: &[f64]) -> Self {
+        let (mean, err) = block_mean_error(values);
+        Estimate { mean, err }
+    }
+}
+
+/// Everything the sampler measured.
+#[derive(Clone, Debug)]
+pub struct Measurements {
+    pub fields: Field,
+    pub circulation_field: Field,
+    /// Per-window mean velocity and number density on the main grid,
+    /// [window][cell].
+    pub window_ux: Vec<Vec<f64>>,
+    pub window_uy: Vec<Vec<f64>>,
+    pub window_density: Vec<Vec<f64>>,
+    pub windows: Vec<WindowRecord>,
+    pub delta: Estimate,
+    pub t_bottom: Estimate,
+    pub t_top: Estimate,
+    pub heat_flux_base: Estimate,
+    pub dissipation_rate: Estimate,
+    pub circulation: Estimate,
+    pub c_tot: Estimate,
+    pub c_tot_over_t: Estimate,
+    /// Granular temperature of the whole box (window means).
+    pub temperature: Estimate,
+    /// Φ of the run-averaged field on the circulation grid.
+    pub circulation_of_mean_field: f64,
+    /// Mean kinetic temperature Σ v² / 2N over the samples.
+    pub kinetic_temperature: f64,
+    pub samples: u64,
+}
+
+/// The observer that measures fields and scalars window by window.
+pub struct FieldSampler {
+    main: Grid,
+    circ: Grid,
+    corr: Grid,
+    periodic_x: bool,
+    window_main: CellSums,
+    window_circ: CellSums,
+    window_corr: CellSums,
+    run_main: CellSums,
+    run_thermal_x: Vec<f64>,
+    run_thermal_y: Vec<f64>,
+    run_circ: CellSums,
+    window_ux: Vec<Vec<f64>>,
+    window_uy: Vec<Vec<f64>>,
+    window_density: Vec<Vec<f64>>,
+    windows: Vec<WindowRecord>,
+    window_samples: u64,
+    samples: u64,
+    kinetic_sum: f64,
+    window_start_time: f64,
+    window_start_counters: Counters,
+}
+
+impl FieldSampler {
+    /// Starts measuring now: the first window opens at the simulation's
+    /// current time.
+    pub fn new(sim: &Simulation, main: [usize; 2], circ: [usize; 2], corr: [usize; 2]) -> Self {
+        let p = sim.params();
+        let grid = |g: [usize; 2]| Grid { nx: g[0], ny: g[1], width: p.width, height: p.height };
+        let (main, circ, corr) = (grid(main), grid(circ), grid(corr));
+        FieldSampler {
+            periodic_x: p.sides == crate::boundary::SideWalls::Periodic,
+            window_main: CellSums::new(main.cells()),
+            window_circ: CellSums::new(circ.cells()),
+            window_corr: CellSums::new(corr.cells()),
+            run_main: CellSums::new(main.cells()),
+            run_thermal_x: vec![0.0; main.cells()],
+            run_thermal_y: vec![0.0; main.cells()],
+            run_circ: CellSums::new(circ.cells()),
+            main,
+            circ,
+            corr,
+            window_ux: Vec::new(),
+            window_uy: Vec::new(),
+            window_density: Vec::new(),
+            windows: Vec::new(),
+            window_samples: 0,
+            samples: 0,
+            kinetic_sum: 0.0,
+            window_start_time: sim.time(),
+            window_start_counters: *sim.counters(),
+        }
+    }
+
+    /// Closes the current window (the simulation is at its end) and opens the next.
+    pub fn end_window(&mut self, sim: &Simulation) {
+        let main = &self.window_main;
+        let samples = self.window_samples.max(1) as f64;
+        let (ux, uy) = main.velocity();
+        let (tx, ty) = main.thermal();
+        let nx = self.main.nx;
+        let row_temperature = |j: usize| {
+            let cells = j * nx..(j + 1) * nx;
+            let heat: f64 = cells.clone().map(|c| tx[c] + ty[c]).sum();
+            let count: f64 = cells.map(|c| main.count[c]).sum();
+            if count > 0.0 { heat / (2.0 * count) } else { f64::NAN }
+        };
+        let t_bottom = row_temperature(0);
+        let t_top = row_temperature(self.main.ny - 1);
+        let heat_total: f64 = tx.iter().zip(&ty).map(|(a, b)| a + b).sum();
+        let count_total: f64 = main.count.iter().sum();
+        let temperature = if count_total > 0.0 { heat_total / (2.0 * count_total) } else { f64::NAN };
+
+        let (cux, cuy) = self.window_circ.velocity();
+        let phi = circulation(&cux, &cuy, self.circ.nx, self.circ.ny, self.circ.dx(), self.circ.dy());
+        let (rux, ruy) = self.window_corr.velocity();
+        let c_tot = correlation(&rux, &ruy, self.corr.nx, self.corr.ny, self.periodic_x);
+
+        let c = sim.counters();
+        let duration = (sim.time() - self.window_start_time).max(f64::MIN_POSITIVE);
+        let width = self.main.width;
+        let injected = c.injected_bottom - self.window_start_counters.injected_bottom;
+        let dissipated = c.dissipated - self.window_start_counters.dissipated;
+        let cell_area = self.main.dx() * self.main.dy();
+        self.windows.push(WindowRecord {
+            index: self.windows.len(),
+            time: sim.time(),
+            collisions_per_particle: 2.0 * c.pair_collisions as f64 / sim.n() as f64,
+            delta: t_bottom - t_top,
+            t_bottom,
+            t_top,
+            heat_flux_base: injected / (width * duration),
+            dissipation_rate: dissipated / (width * duration),
+            circulation: phi,
+            c_tot,
+            c_tot_over_t: c_tot / temperature,
+            temperature,
+            energy: sim.total_energy(),
+        });
+        self.window_density.push(main.count.iter().map(|n| n / samples / cell_area).collect());
+        self.window_ux.push(ux);
+        self.window_uy.push(uy);
+        for k in 0..self.main.cells() {
+            self.run_thermal_x[k] += tx[k];
+            self.run_thermal_y[k] += ty[k];
+            self.run_main.count[k] += main.count[k];
+            self.run_main.sx[k] += main.sx[k];
+            self.run_main.sy[k] += main.sy[k];
+        }
+        let wc = &self.window_circ;
+        for k in 0..self.circ.cells() {
+            self.run_circ.count[k] += wc.count[k];
+            self.run_circ.sx[k] += wc.sx[k];
+            self.run_circ.sy[k] += wc.sy[k];
+        }
+        self.window_main.clear();
+        self.window_circ.clear();
+        self.window_corr.clear();
+        self.window_samples = 0;
+        self.window_start_time = sim.time();
+        self.window_start_counters = *c;
+    }
+
+    fn field(&self, grid: Grid, sums: &CellSums, thermal: Option<(&[f64], &[f64])>) -> Field {
+        let samples = self.samples.max(1) as f64;
+        let area = grid.dx() * grid.dy();
+        let (ux, uy) = sums.velocity();
+        let (tx, ty): (Vec<f64>, Vec<f64>) = match thermal {
+            Some((tx, ty)) => (
+                tx.iter().zip(&sums.count).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect(),
+                ty.iter().zip(&sums.count).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect(),
+            ),
+            None => (vec![f64::NAN; grid.cells()], vec![f64::NAN; grid.cells()]),
+        };
+        let mean_count: Vec<f64> = sums.count.iter().map(|n| n / samples).collect();
+        Field {
+            grid,
+            number_density: mean_count.iter().map(|n| n / area).collect(),
+            area_fraction: mean_count.iter().map(|n| n * std::f64::consts::PI / 4.0 / area).collect(),
+            mean_count,
+            temperature: tx.iter().zip(&ty).map(|(a, b)| 0.5 * (a + b)).collect(),
+            temperature_x: tx,
+            temperature_y: ty,
+            ux,
+            uy,
+        }
+    }
+
+    /// The results; call after the last [`FieldSampler::end_window`].
+    pub fn finish(&self) -> Measurements {
+        let fields = self.field(self.main, &self.run_main, Some((&self.run_thermal_x, &self.run_thermal_y)));
+        let circulation_field = self.field(self.circ, &self.run_circ, None);
+        let series = |f: fn(&WindowRecord) -> f64| -> Estimate {
+            Estimate::of(&self.windows.iter().map(f).collect::<Vec<f64>>())
+        };
+        let c = &circulation_field;
+        Measurements {
+            circulation_of_mean_field: circulation(&c.ux, &c.uy, c.grid.nx, c.grid.ny, c.grid.dx(), c.grid.dy()),
+            delta: series(|w| w.delta),
+            t_bottom: series(|w| w.t_bottom),
+            t_top: series(|w| w.t_top),
+            heat_flux_base: series(|w| w.heat_flux_base),
+            dissipation_rate: series(|w| w.dissipation_rate),
+            circulation: series(|w| w.circulation),
+            c_tot: series(|w| w.c_tot),
+            c_tot_over_t: series(|w| w.c_tot_over_t),
+            temperature: series(|w| w.temperature),
+            kinetic_temperature: self.kinetic_sum / self.samples.max(1) as f64,
+            samples: self.samples,
+            windows: self.windows.clone(),
+            window_ux: self.window_ux.clone(),
+            window_uy: self.window_uy.clone(),
+            window_density: self.window_density.clone(),
+            fields,
+            circulation_field,
+        }
+    }
+}
+
+impl Observer for FieldSampler {
+    fn sample(&mut self, sim: &Simulation, time: f64) {
+        let mut kinetic = 0.0;
+        for i in 0..sim.n() {
+            let s = sim.state_at(i, time);
+            kinetic += s.vx * s.vx + s.vy * s.vy;
+            self.window_main.add(self.main.cell_of(s.x, s.y), s.vx, s.vy);
+            self.window_circ.add(self.circ.cell_of(s.x, s.y), s.vx, s.vy);
+            self.window_corr.add(self.corr.cell_of(s.x, s.y), s.vx, s.vy);
+        }
+        self.kinetic_sum += kinetic / (2 * sim.n()) as f64;
+        self.window_samples += 1;
+        self.samples += 1;
+    }
+}
