@@ -13,9 +13,11 @@ pub struct BenchArgs {
     /// System sizes to measure.
     #[arg(long, value_delimiter = ',', default_values_t = vec![2300usize, 10_000, 100_000, 1_000_000])]
     pub n: Vec<usize>,
-    /// Collisions per particle of warm-up before timing.
-    #[arg(long, default_value_t = 500.0)]
-    pub warmup: f64,
+    /// Collisions per particle of warm-up before timing (default: 5000, the
+    /// paper's 20 cycles, up to N = 10⁴, where it reaches the steady state;
+    /// 200 above, where a steady state takes days).
+    #[arg(long)]
+    pub warmup: Option<f64>,
     /// Collisions per particle timed.
     #[arg(long, default_value_t = 200.0)]
     pub measure: f64,
@@ -34,13 +36,14 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         sets.push(format!("system.n={n}"));
         let config = Config::load(None, &sets)?;
         let params = config.resolve().params;
+        let warmup = args.warmup.unwrap_or(if n <= 10_000 { 5000.0 } else { 200.0 });
         let mut sim = Simulation::new(params).map_err(|e| CliError::Input(e.to_string()))?;
         let per_particle = |c: f64| (c * n as f64 / 2.0).round() as u64;
-        sim.run(Stop::PairCollisions(per_particle(args.warmup)), &mut ())
+        sim.run(Stop::PairCollisions(per_particle(warmup)), &mut ())
             .map_err(|e| CliError::Failure(e.to_string()))?;
         let before = *sim.counters();
         let cpu = thread_cpu_seconds();
-        sim.run(Stop::PairCollisions(per_particle(args.warmup + args.measure)), &mut ())
+        sim.run(Stop::PairCollisions(per_particle(warmup + args.measure)), &mut ())
             .map_err(|e| CliError::Failure(e.to_string()))?;
         let cpu = thread_cpu_seconds() - cpu;
         let after = sim.counters();
