@@ -10,3 +10,4 @@ pub mod io;
 pub mod observe;
 pub mod plot;
 pub mod run;
+pub mod validate;

@@ -39,8 +39,7 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         let warmup = args.warmup.unwrap_or(if n <= 10_000 { 5000.0 } else { 200.0 });
         let mut sim = Simulation::new(params).map_err(|e| CliError::Input(e.to_string()))?;
         let per_particle = |c: f64| (c * n as f64 / 2.0).round() as u64;
-        sim.run(Stop::PairCollisions(per_particle(warmup)), &mut ())
-            .map_err(|e| CliError::Failure(e.to_string()))?;
+        sim.run(Stop::PairCollisions(per_particle(warmup)), &mut ()).map_err(|e| CliError::Failure(e.to_string()))?;
         let before = *sim.counters();
         let cpu = thread_cpu_seconds();
         sim.run(Stop::PairCollisions(per_particle(warmup + args.measure)), &mut ())

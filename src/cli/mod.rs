@@ -6,6 +6,7 @@ mod bench;
 mod plot_cmd;
 mod progress;
 mod run_cmd;
+mod validate_cmd;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -29,6 +30,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Redraw the pictures of a finished run from its files.
     Plot(plot_cmd::PlotArgs),
+    /// Run the physics checks against theory, with a table and figures.
+    Validate(validate_cmd::ValidateArgs),
 }
 
 /// A failure, sorted by whose it is.
@@ -84,6 +87,7 @@ pub fn main() -> i32 {
         Command::Run(args) => run_cmd::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Plot(args) => plot_cmd::run(args),
+        Command::Validate(args) => validate_cmd::run(args),
     };
     match result {
         Ok(()) => 0,

@@ -349,6 +349,72 @@ pub fn run_pictures(
     Ok(written)
 }
 
+/// One curve of a line plot: points, or a line (theory).
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub line: bool,
+    pub colour: RGBColor,
+}
+
+/// A plain x-y plot of measured points against theory curves.
+pub fn xy_plot(dir: &Path, name: &str, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> PlotResult {
+    both_formats(
+        dir,
+        name,
+        (800, 560),
+        &|backend| with_area!(backend, area => draw_xy(&area, title, x_label, y_label, series)),
+    )
+}
+
+fn draw_xy<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> PlotResult {
+    area.fill(&WHITE).map_err(err)?;
+    let xs: Vec<f64> = series.iter().flat_map(|s| s.points.iter().map(|p| p.0)).collect();
+    let ys: Vec<f64> = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).collect();
+    let (x0, x1) = finite_range(&xs);
+    let (y0, y1) = finite_range(&ys);
+    let pad = 0.05 * (y1 - y0);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(14)
+        .x_label_area_size(42)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .map_err(err)?;
+    chart.configure_mesh().x_desc(x_label).y_desc(y_label).label_style(("sans-serif", 13)).draw().map_err(err)?;
+    for s in series {
+        let colour = s.colour;
+        let points: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
+        if s.line {
+            chart
+                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                .map_err(err)?
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+        } else {
+            chart
+                .draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled())))
+                .map_err(err)?
+                .label(s.label.clone())
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()
+        .map_err(err)?;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
