@@ -93,8 +93,11 @@ pub struct Outcome {
     pub figure: Figure,
 }
 
+/// A named check.
+pub type NamedCheck = (&'static str, fn(Level) -> Outcome);
+
 /// All checks, in the order of the table.
-pub fn all_checks() -> Vec<(&'static str, fn(Level) -> Outcome)> {
+pub fn all_checks() -> Vec<NamedCheck> {
     vec![
         ("energy-conservation", checks::energy_conservation),
         ("energy-ledger", checks::energy_ledger),
