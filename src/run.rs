@@ -6,7 +6,7 @@
 //! per particle instead. The run is cut into chunks only to report progress:
 //! stopping and resuming the event loop does not change the trajectory.
 
-use crate::engine::{Counters, InitError, RunError, Simulation, Stop};
+use crate::engine::{Counters, EngineState, InitError, RunError, Simulation, Stop};
 use crate::io::config::MeasureConfig;
 use crate::io::config::{Config, Resolved};
 use crate::observe::fields::{FieldSampler, Measurements};
@@ -38,6 +38,16 @@ pub enum JobError {
     Run(#[from] RunError),
     #[error("cannot write a snapshot: {0}")]
     Snapshot(std::io::Error),
+    #[error("cannot write a checkpoint: {0}")]
+    Checkpoint(std::io::Error),
+    #[error("the checkpoint does not fit this run: {0}")]
+    BadCheckpoint(String),
+    #[error("interrupted")]
+    Interrupted,
+    #[error(
+        "inelastic collapse at t = {time:.6} (cycle {cycle:.2}): {rate:.3e} collisions per particle per unit time, over {COLLAPSE_FACTOR} times the {reference:.3e} of the start; set collisions.tc (e.g. --set collisions.tc=1e-4) to use the TC model, or lower collisions.qn"
+    )]
+    Collapse { time: f64, rate: f64, reference: f64, cycle: f64 },
 }
 
 /// Receives particle snapshots during the measured cycles.
@@ -133,6 +143,8 @@ pub struct Summary {
     pub events: u64,
     pub stale_events: u64,
     pub shell_rebuilds: u64,
+    /// Collisions the TC model made elastic (0 when collisions.tc = 0).
+    pub tc_elastic_collisions: u64,
     pub collisions_per_particle: f64,
     pub warmup_cycles: u64,
     pub measured_cycles: u64,
@@ -176,65 +188,168 @@ fn stop_at(config: &Config, per_particle: f64) -> Stop {
     }
 }
 
-/// Runs the whole job; `progress` is called a few hundred times.
-pub fn execute(
-    config: &Config,
-    progress: &mut dyn FnMut(Progress),
-    mut snapshots: Option<&mut dyn SnapshotSink>,
-) -> Result<RunResult, JobError> {
-    let Resolved { params, q, qn } = config.resolve();
-    let wall_start = Instant::now();
-    let mut sim = Simulation::new(params.clone())?;
-    sim.set_sample_interval(config.measure.sample_interval);
-    let cpu_start = thread_cpu_seconds();
-    let cycle = config.run.cycle;
-    let warmup = config.run.warmup_cycles as f64;
-    let total = warmup + config.run.cycles as f64;
-    let pairs = config.collisions.pairs;
-    let chunk = (total / 400.0).clamp(0.01, 0.25) * cycle;
-    // advances to `until` collisions per particle in progress-sized chunks
-    let mut step =
-        |sim: &mut Simulation, until: f64, phase: Phase, obs: Option<&mut FieldSampler>| -> Result<(), JobError> {
-            let mut at = clock(sim, pairs);
-            let mut obs = obs;
-            while at < until - 1e-9 * cycle {
-                let next = (at + chunk).min(until);
-                match obs.as_deref_mut() {
-                    None => sim.run(stop_at(config, next), &mut ())?,
-                    Some(o) => sim.run(stop_at(config, next), o)?,
-                }
-                at = next;
-                progress(Progress {
-                    phase,
-                    cycles_done: at / cycle,
-                    cycles_total: total,
-                    pair_collisions: sim.counters().pair_collisions,
-                });
-            }
-            Ok(())
-        };
-    step(&mut sim, warmup * cycle, Phase::Warmup, None)?;
-    let m = &config.measure;
-    let mut sampler = FieldSampler::new(
-        &sim,
-        MeasureConfig::grid_cells(m.grid),
-        MeasureConfig::grid_cells(m.circulation_grid),
-        MeasureConfig::grid_cells(m.correlation_grid),
-    );
-    for k in 1..=config.run.cycles {
-        step(&mut sim, (warmup + k as f64) * cycle, Phase::Measure, Some(&mut sampler))?;
-        if k % m.window_cycles as u64 == 0 {
-            sampler.end_window(&sim);
-        }
-        if m.snapshot_every > 0
-            && k % m.snapshot_every as u64 == 0
-            && let Some(sink) = snapshots.as_deref_mut()
-        {
-            sink.frame(&sim).map_err(JobError::Snapshot)?;
+/// Where a run continues from: a checkpoint's content.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct RunState {
+    /// Stored as its TOML text (the config skips absent keys, which binary
+    /// formats cannot).
+    #[serde(with = "config_as_toml")]
+    pub config: Config,
+    pub engine: EngineState,
+    /// The measurements so far (None during the warm-up).
+    pub sampler: Option<FieldSampler>,
+    /// The next cycle to complete, counting warm-up cycles from 1.
+    pub next_cycle: u64,
+    /// CPU and wall seconds spent before this state was saved.
+    pub cpu_seconds: f64,
+    pub wall_seconds: f64,
+    /// Collisions per particle per unit time in the first chunk: the yardstick
+    /// of the inelastic-collapse guard.
+    pub reference_rate: Option<f64>,
+}
+
+mod config_as_toml {
+    use super::Config;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(config: &Config, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&config.to_toml())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Config, D::Error> {
+        let text = String::deserialize(d)?;
+        Config::from_toml(&text, "checkpoint", &[]).map_err(serde::de::Error::custom)
+    }
+}
+
+/// What the driver needs from its caller besides the config.
+pub struct Hooks<'a> {
+    pub progress: &'a mut dyn FnMut(Progress),
+    pub snapshots: Option<&'a mut dyn SnapshotSink>,
+    /// Called with the state every `run.checkpoint_every` cycles, at the end,
+    /// and when interrupted.
+    pub checkpoint: Option<&'a mut dyn FnMut(&RunState) -> std::io::Result<()>>,
+    /// Set (by a signal handler) to stop the run at the next chunk.
+    pub interrupt: Option<&'a std::sync::atomic::AtomicBool>,
+}
+
+impl Hooks<'_> {
+    fn save(&mut self, state: &RunState) -> Result<(), JobError> {
+        match self.checkpoint.as_deref_mut() {
+            Some(save) => save(state).map_err(JobError::Checkpoint),
+            None => Ok(()),
         }
     }
+    fn interrupted(&self) -> bool {
+        self.interrupt.is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+    }
+}
+
+/// Collisions per particle per unit time this many times the first chunk's
+/// is inelastic collapse: events pile up in vanishing time.
+const COLLAPSE_FACTOR: f64 = 1000.0;
+
+/// Runs the whole job from its start; `progress` is called a few hundred times.
+pub fn execute<'a>(
+    config: &Config,
+    progress: &'a mut dyn FnMut(Progress),
+    snapshots: Option<&'a mut dyn SnapshotSink>,
+) -> Result<RunResult, JobError> {
+    execute_with(config, None, Hooks { progress, snapshots, checkpoint: None, interrupt: None })
+}
+
+/// Runs a job from its start, or from `resume`, with checkpoints and interrupts.
+pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks) -> Result<RunResult, JobError> {
+    let Resolved { params, q, qn } = config.resolve();
+    let wall_start = Instant::now();
+    let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, mut reference_rate) = match resume {
+        None => {
+            let mut sim = Simulation::new(params.clone())?;
+            sim.set_sample_interval(config.measure.sample_interval);
+            (sim, None, 1, 0.0, 0.0, None)
+        }
+        Some(r) => {
+            let sim = Simulation::from_state(params.clone(), r.engine).map_err(JobError::BadCheckpoint)?;
+            (sim, r.sampler, r.next_cycle, r.cpu_seconds, r.wall_seconds, r.reference_rate)
+        }
+    };
+    let cpu_start = thread_cpu_seconds();
+    let cycle = config.run.cycle;
+    let warmup = config.run.warmup_cycles;
+    let total = warmup + config.run.cycles;
+    let pairs = config.collisions.pairs;
+    let chunk = (total as f64 / 400.0).clamp(0.01, 0.25) * cycle;
+    let n = params.n as f64;
+    let m = &config.measure;
+    let state_of = |sim: &Simulation, sampler: &Option<FieldSampler>, next_cycle: u64, reference_rate: Option<f64>| RunState {
+        config: config.clone(),
+        engine: sim.state(),
+        sampler: sampler.clone(),
+        next_cycle,
+        cpu_seconds: cpu_before + thread_cpu_seconds() - cpu_start,
+        wall_seconds: wall_before + wall_start.elapsed().as_secs_f64(),
+        reference_rate,
+    };
+    for k in first_cycle..=total {
+        if k == warmup + 1 && sampler.is_none() {
+            sampler = Some(FieldSampler::new(
+                &sim,
+                MeasureConfig::grid_cells(m.grid),
+                MeasureConfig::grid_cells(m.circulation_grid),
+                MeasureConfig::grid_cells(m.correlation_grid),
+            ));
+        }
+        let phase = if k <= warmup { Phase::Warmup } else { Phase::Measure };
+        let until = k as f64 * cycle;
+        let mut at = clock(&sim, pairs);
+        while at < until - 1e-9 * cycle {
+            if hooks.interrupted() {
+                hooks.save(&state_of(&sim, &sampler, k, reference_rate))?;
+                return Err(JobError::Interrupted);
+            }
+            let next = (at + chunk).min(until);
+            let t0 = sim.time();
+            match sampler.as_mut() {
+                None => sim.run(stop_at(config, next), &mut ())?,
+                Some(o) => sim.run(stop_at(config, next), o)?,
+            }
+            // the inelastic-collapse guard
+            let rate = (next - at) / (sim.time() - t0).max(f64::MIN_POSITIVE);
+            match reference_rate {
+                None => reference_rate = Some(rate),
+                Some(r0) if rate > COLLAPSE_FACTOR * r0 => {
+                    return Err(JobError::Collapse { time: sim.time(), rate, reference: r0, cycle: at / cycle });
+                }
+                _ => {}
+            }
+            at = next;
+            (hooks.progress)(Progress { phase, cycles_done: at / cycle, cycles_total: total as f64, pair_collisions: sim.counters().pair_collisions });
+        }
+        if k > warmup {
+            let measured = k - warmup;
+            let s = sampler.as_mut().expect("measuring");
+            if measured.is_multiple_of(m.window_cycles as u64) {
+                s.end_window(&sim);
+            }
+            if m.snapshot_every > 0
+                && measured.is_multiple_of(m.snapshot_every as u64)
+                && let Some(sink) = hooks.snapshots.as_deref_mut()
+            {
+                sink.frame(&sim).map_err(JobError::Snapshot)?;
+            }
+        }
+        let every = config.run.checkpoint_every;
+        if (every > 0 && k.is_multiple_of(every)) || k == total {
+            hooks.save(&state_of(&sim, &sampler, k + 1, reference_rate))?;
+        }
+    }
+    let _ = n;
+    let sampler = sampler.unwrap_or_else(|| {
+        FieldSampler::new(&sim, MeasureConfig::grid_cells(m.grid), MeasureConfig::grid_cells(m.circulation_grid), MeasureConfig::grid_cells(m.correlation_grid))
+    });
     let measurements = sampler.finish();
-    let cpu_seconds = thread_cpu_seconds() - cpu_start;
+    let cpu_seconds = cpu_before + thread_cpu_seconds() - cpu_start;
+    let wall_seconds = wall_before + wall_start.elapsed().as_secs_f64();
     let c: Counters = *sim.counters();
     let final_energy = sim.total_energy();
     let summary = Summary {
@@ -252,12 +367,13 @@ pub fn execute(
         events: c.events,
         stale_events: c.stale_events,
         shell_rebuilds: c.shell_rebuilds,
+        tc_elastic_collisions: c.tc_elastic_collisions,
         collisions_per_particle: 2.0 * c.pair_collisions as f64 / params.n as f64,
         warmup_cycles: config.run.warmup_cycles,
         measured_cycles: config.run.cycles,
         sim_time: sim.time(),
         cpu_seconds,
-        wall_seconds: wall_start.elapsed().as_secs_f64(),
+        wall_seconds,
         collisions_per_second: c.pair_collisions as f64 / cpu_seconds.max(1e-9),
         energy: EnergyReport {
             initial: sim.initial_energy(),

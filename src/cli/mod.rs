@@ -6,6 +6,7 @@ mod bench;
 mod plot_cmd;
 mod progress;
 mod run_cmd;
+mod soak;
 mod validate_cmd;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +31,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Redraw the pictures of a finished run from its files.
     Plot(plot_cmd::PlotArgs),
+    /// A long run with the numerical invariants checked along the way.
+    Soak(soak::SoakArgs),
     /// Run the physics checks against theory, with a table and figures.
     Validate(validate_cmd::ValidateArgs),
 }
@@ -68,7 +71,8 @@ impl From<crate::run::JobError> for CliError {
     fn from(e: crate::run::JobError) -> Self {
         match e {
             crate::run::JobError::Init(e) => CliError::Input(e.to_string()),
-            e @ (crate::run::JobError::Run(_) | crate::run::JobError::Snapshot(_)) => CliError::Failure(e.to_string()),
+            crate::run::JobError::BadCheckpoint(m) => CliError::Input(format!("the checkpoint does not fit this run: {m}")),
+            e => CliError::Failure(e.to_string()),
         }
     }
 }
@@ -88,6 +92,7 @@ pub fn main() -> i32 {
         Command::Bench(args) => bench::run(args),
         Command::Plot(args) => plot_cmd::run(args),
         Command::Validate(args) => validate_cmd::run(args),
+        Command::Soak(args) => soak::run(args),
     };
     match result {
         Ok(()) => 0,

@@ -5,7 +5,9 @@ use crate::boundary::SideWalls;
 use crate::engine::Simulation;
 use crate::io::config::Config;
 use crate::io::output::{OutputDir, next_run_dir};
-use crate::run::{RunResult, SnapshotSink, Summary, execute};
+use crate::run::{Hooks, JobError, RunResult, RunState, SnapshotSink, Summary, execute_with};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 use clap::Args;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -29,17 +31,23 @@ pub struct RunArgs {
     /// Skip the pictures (faster for sweeps).
     #[arg(long)]
     pub no_plots: bool,
+    /// Continue the run in this folder from its checkpoint.bin (the config
+    /// comes from the checkpoint).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "set", "out", "force"])]
+    pub resume: Option<PathBuf>,
 }
 
-/// Snapshots go to a temporary file in the output folder, renamed into
-/// place when the run ends well.
+/// Snapshots are appended to snapshots.lammpstrj as the run goes.
 struct DumpFile {
-    writer: BufWriter<tempfile::NamedTempFile>,
+    writer: BufWriter<std::fs::File>,
 }
 
 impl SnapshotSink for DumpFile {
     fn frame(&mut self, sim: &Simulation) -> std::io::Result<()> {
-        crate::io::dump::write_frame(&mut self.writer, sim)
+        crate::io::dump::write_frame(&mut self.writer, sim)?;
+        // a frame is on disk before any later checkpoint says it was written
+        self.writer.flush()?;
+        self.writer.get_ref().sync_all()
     }
 }
 
@@ -52,41 +60,101 @@ pub fn provenance(summary: &Summary) -> String {
 }
 
 pub fn run(args: RunArgs) -> Result<(), CliError> {
-    let config = Config::load(args.config.as_deref(), &args.set)?;
-    let out = args.out.clone().unwrap_or_else(|| next_run_dir(&default_runs_dir()));
-    let mut dir = OutputDir::open(&out, args.force)?;
+    let (config, out, resume) = match &args.resume {
+        Some(dir) => {
+            let state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| CliError::Input(e.to_string()))?;
+            if dir.join("summary.json").exists() {
+                return Err(CliError::Input(format!("the run in {} has finished already (summary.json exists)", dir.display())));
+            }
+            (state.config.clone(), dir.clone(), Some(state))
+        }
+        None => {
+            let config = Config::load(args.config.as_deref(), &args.set)?;
+            let out = args.out.clone().unwrap_or_else(|| next_run_dir(&default_runs_dir()));
+            (config, out, None)
+        }
+    };
+    let mut dir = OutputDir::open(&out, args.force || resume.is_some())?;
     let (_, qn) = config.dissipation();
     if !args.quiet {
         eprintln!(
-            "granconv {}: N = {}, qN = {qn}, sides {:?}, {} + {} cycles of {} collisions per particle; output in {}",
+            "granconv {}: N = {}, qN = {qn}, sides {:?}, {} + {} cycles of {} collisions per particle; {} {}",
             env!("CARGO_PKG_VERSION"),
             config.system.n,
             config.walls.sides,
             config.run.warmup_cycles,
             config.run.cycles,
             config.run.cycle,
+            if resume.is_some() { "resuming in" } else { "output in" },
             out.display()
         );
     }
-    dir.write("config.toml", config.to_toml().as_bytes())?;
-    let io_err = |what: &str, e: &dyn std::fmt::Display| {
-        CliError::Failure(format!("cannot write {what} in {}: {e}", out.display()))
-    };
+    if resume.is_none() {
+        dir.write("config.toml", config.to_toml().as_bytes())?;
+    }
+    let io_err = |what: &str, e: &dyn std::fmt::Display| CliError::Failure(format!("cannot write {what} in {}: {e}", out.display()));
+    // snapshots: appended to the existing file when resuming, truncated to
+    // the frames the checkpoint has seen (later ones are written again)
     let mut dump = if config.measure.snapshot_every > 0 {
-        let file = tempfile::NamedTempFile::new_in(&out).map_err(|e| io_err("snapshots", &e))?;
+        let path = out.join("snapshots.lammpstrj");
+        let file = match &resume {
+            Some(state) => open_dump_for_resume(&path, state).map_err(|e| io_err("snapshots", &e))?,
+            None => {
+                dir.track("snapshots.lammpstrj");
+                std::fs::File::create(&path).map_err(|e| io_err("snapshots", &e))?
+            }
+        };
         Some(DumpFile { writer: BufWriter::new(file) })
     } else {
         None
     };
+    // SIGINT and SIGTERM (Slurm's warning before a kill) stop the run at the
+    // next chunk with a checkpoint
+    let interrupt = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&interrupt)).map_err(|e| CliError::Failure(format!("cannot handle signals: {e}")))?;
+    }
+    let checkpoint_path = out.join(CHECKPOINT);
+    let mut last_state: Option<RunState> = None;
+    let mut save = |state: &RunState| -> std::io::Result<()> {
+        crate::io::output::write_atomic(&checkpoint_path, &crate::io::checkpoint::encode(state)).map_err(std::io::Error::other)?;
+        last_state = Some(state.clone());
+        Ok(())
+    };
     let mut reporter = Reporter::new("run", args.quiet);
-    let result = execute(&config, &mut |p| reporter.update(p), dump.as_mut().map(|d| d as &mut dyn SnapshotSink))?;
+    let outcome = {
+        let hooks = Hooks {
+            progress: &mut |p| reporter.update(p),
+            snapshots: dump.as_mut().map(|d| d as &mut dyn SnapshotSink),
+            checkpoint: Some(&mut save),
+            interrupt: Some(&interrupt),
+        };
+        execute_with(&config, resume, hooks)
+    };
     reporter.finish();
+    let result = match outcome {
+        Ok(r) => r,
+        Err(JobError::Interrupted) => {
+            if let Some(state) = &last_state {
+                write_partial(&mut dir, state)?;
+            }
+            dir.keep();
+            return Err(CliError::Failure(format!(
+                "interrupted: checkpoint written; continue with `granconv run --resume {}`",
+                out.display()
+            )));
+        }
+        Err(e) => {
+            // keep what a resumable run has written so far
+            if last_state.is_some() {
+                dir.keep();
+            }
+            return Err(e.into());
+        }
+    };
     if let Some(d) = dump {
         let file = d.writer.into_inner().map_err(|e| io_err("snapshots", &e))?;
-        crate::io::output::set_readable(file.as_file()).map_err(|e| io_err("snapshots", &e))?;
-        file.as_file().sync_all().map_err(|e| io_err("snapshots", &e))?;
-        let path = out.join("snapshots.lammpstrj");
-        file.persist(&path).map_err(|e| io_err("snapshots", &e))?;
+        file.sync_all().map_err(|e| io_err("snapshots", &e))?;
     }
     write_results(&mut dir, &result, args.no_plots)?;
     // summary.json is written last: its presence marks a finished run
@@ -95,6 +163,45 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     dir.keep();
     if !args.quiet {
         print_summary(&result.summary, &out, !args.no_plots);
+    }
+    Ok(())
+}
+
+/// The checkpoint's file name in a run folder.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// Reopens the snapshot file of an interrupted run, keeping only the frames
+/// written before the checkpoint (a frame is one per `snapshot_every`
+/// measured cycles completed).
+fn open_dump_for_resume(path: &Path, state: &RunState) -> std::io::Result<std::fs::File> {
+    let c = &state.config;
+    let measured_done = (state.next_cycle - 1).saturating_sub(c.run.warmup_cycles);
+    let frames = (measured_done / c.measure.snapshot_every as u64) as usize;
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let keep = if frames == 0 { 0 } else { text.match_indices("ITEM: TIMESTEP").nth(frames).map_or(text.len(), |(k, _)| k) };
+    let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(path)?;
+    file.set_len(keep as u64)?;
+    let mut file = file;
+    std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0))?;
+    Ok(file)
+}
+
+/// What an interrupted run leaves beside its checkpoint: its progress and
+/// the windows measured so far.
+fn write_partial(dir: &mut OutputDir, state: &RunState) -> Result<(), CliError> {
+    let c = &state.config;
+    let progress = serde_json::json!({
+        "next_cycle": state.next_cycle,
+        "cycles_total": c.run.warmup_cycles + c.run.cycles,
+        "warmup_cycles": c.run.warmup_cycles,
+        "cpu_seconds": state.cpu_seconds,
+        "resume": format!("granconv run --resume {}", dir.path().display()),
+    });
+    dir.write("partial.json", serde_json::to_string_pretty(&progress).unwrap_or_default().as_bytes())?;
+    if let Some(sampler) = &state.sampler {
+        let m = sampler.finish();
+        let comment = format!("granconv {} seed {} PARTIAL: interrupted run, resume to finish", env!("CARGO_PKG_VERSION"), c.run.seed);
+        dir.write("windows.csv", crate::io::csv::windows_csv(&m.windows, &comment).as_bytes())?;
     }
     Ok(())
 }

@@ -27,6 +27,7 @@ use calendar::Calendar;
 use flight::{pair_collision_candidate, time_to_fall, time_to_leave_linear, time_to_rise};
 use neighbors::{NeighborTable, ShellGrid};
 use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
 use rand::rngs::Xoshiro256PlusPlus;
 
 pub use init::InitError;
@@ -86,12 +87,15 @@ pub struct Params {
     /// Half-side of the square neighbour shells, in σ.
     pub shell: f64,
     pub seed: u64,
+    /// TC model (Luding & McNamara): a collision is elastic when either disk
+    /// collided less than `tc` ago; 0 turns it off.
+    pub tc: f64,
 }
 
 /// One disk, stored as of its own last update time `t` (lazy update), with
 /// its shell and its pending event: all an event needs of a disk in one
 /// 64-byte cache line.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 #[repr(C, align(64))]
 pub struct Disk {
     pub x: f64,
@@ -140,7 +144,7 @@ const EV_SHELL: u32 = u32::MAX - 5;
 pub(super) const EV_NONE: u32 = u32::MAX;
 
 /// Running totals of what happened, the energy ledger among them.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Counters {
     pub pair_collisions: u64,
     pub wall_collisions: u64,
@@ -159,12 +163,30 @@ pub struct Counters {
     pub impulse_bottom: f64,
     pub impulse_top: f64,
     pub impulse_sides: f64,
+    /// Collisions made elastic by the TC model.
+    pub tc_elastic_collisions: u64,
 }
 
 impl Counters {
     pub fn injected(&self) -> f64 {
         self.injected_bottom + self.injected_top
     }
+}
+
+/// The state of a run, enough to continue it exactly: the disks, their
+/// pending event times, the random generator and the counters.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EngineState {
+    disks: Vec<Disk>,
+    event_times: Vec<f64>,
+    rng: Xoshiro256PlusPlus,
+    now: f64,
+    counters: Counters,
+    initial_energy: f64,
+    sample_interval: f64,
+    samples_taken: u64,
+    next_renumbering: u64,
+    last_collision: Vec<f64>,
 }
 
 /// Which wall a disk hit.
@@ -221,6 +243,8 @@ pub struct Simulation {
     sample_interval: f64,
     samples_taken: u64,
     next_renumbering: u64,
+    /// Time of each disk's last pair collision (TC model only; else empty).
+    last_collision: Vec<f64>,
     // constants derived from params for the hot path
     half_g: f64,
     x_lo: f64,
@@ -258,6 +282,7 @@ impl Simulation {
             sample_interval: f64::INFINITY,
             samples_taken: 0,
             next_renumbering: 0,
+            last_collision: if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() },
             disks,
             params,
         };
@@ -535,7 +560,17 @@ impl Simulation {
         let (vxa, vxb) = (a.vx(), b.vx());
         let vn = (vxa - vxb) * nx + (a.vy - b.vy) * ny;
         let kinetic_before = vxa * vxa + a.vy * a.vy + vxb * vxb + b.vy * b.vy;
-        let (jx, jy) = impulse(vn, nx, ny, self.params.restitution);
+        let mut restitution = self.params.restitution;
+        if !self.last_collision.is_empty() {
+            let tc = self.params.tc;
+            if self.now - self.last_collision[i] < tc || self.now - self.last_collision[j] < tc {
+                restitution = 1.0;
+                self.counters.tc_elastic_collisions += 1;
+            }
+            self.last_collision[i] = self.now;
+            self.last_collision[j] = self.now;
+        }
+        let (jx, jy) = impulse(vn, nx, ny, restitution);
         let jxq = vx_to_fixed(jx);
         {
             let a = &mut self.disks[i];
@@ -586,6 +621,11 @@ impl Simulation {
             return;
         }
         self.neighbors.detach(i);
+        self.link_neighbors(i, cell, c);
+    }
+
+    /// Adds the pairs (i, k) of overlapping shells, for all k in the grid.
+    fn link_neighbors(&mut self, i: usize, cell: usize, c: [f64; 2]) {
         let reach = 2.0 * self.params.shell;
         let w = self.params.width;
         let periodic = self.periodic;
@@ -607,6 +647,78 @@ impl Simulation {
             let ey = ((c[1] - m.y as f64).abs() - reach).max(0.0);
             neighbors.link_if(i, k, ex * ex + ey * ey < limit);
         });
+    }
+
+
+    /// Everything needed to continue this run exactly (see [`EngineState`]).
+    pub fn state(&self) -> EngineState {
+        EngineState {
+            disks: self.disks.clone(),
+            event_times: (0..self.n()).map(|i| self.calendar.time_of(i)).collect(),
+            rng: self.rng.clone(),
+            now: self.now,
+            counters: self.counters,
+            initial_energy: self.initial_energy,
+            sample_interval: self.sample_interval,
+            samples_taken: self.samples_taken,
+            next_renumbering: self.next_renumbering,
+            last_collision: self.last_collision.clone(),
+        }
+    }
+
+    /// Continues a run from a saved state. The neighbour lists, the grid and
+    /// the calendar are rebuilt from the disks: they hold nothing the
+    /// trajectory depends on beyond the disks and their pending events.
+    pub fn from_state(params: Params, state: EngineState) -> Result<Self, String> {
+        let n = params.n;
+        if state.disks.len() != n || state.event_times.len() != n {
+            return Err(format!("the state holds {} disks, the config {n}", state.disks.len()));
+        }
+        if params.tc > 0.0 && state.last_collision.len() != n {
+            return Err("the state has no collision times for the TC model".into());
+        }
+        let periodic = params.sides == SideWalls::Periodic;
+        let mut sim = Simulation {
+            half_g: 0.5 * params.gravity,
+            x_lo: if periodic { 0.0 } else { RADIUS },
+            x_hi: if periodic { params.width } else { params.width - RADIUS },
+            y_lo: RADIUS,
+            y_hi: params.height - RADIUS,
+            periodic,
+            calendar: Calendar::new(n),
+            grid: ShellGrid::new(n, params.width, params.height, SIGMA + 2.0 * params.shell, periodic),
+            neighbors: NeighborTable::new(n, 16),
+            rng: state.rng,
+            now: state.now,
+            counters: state.counters,
+            initial_energy: state.initial_energy,
+            sample_interval: state.sample_interval,
+            samples_taken: state.samples_taken,
+            next_renumbering: state.next_renumbering,
+            last_collision: state.last_collision,
+            disks: state.disks,
+            params,
+        };
+        for i in 0..n {
+            sim.insert_shell(i);
+        }
+        for (i, &t) in state.event_times.iter().enumerate() {
+            sim.calendar.set(i, t);
+        }
+        sim.calendar.rebuild();
+        Ok(sim)
+    }
+
+    /// Puts disk i's current shell into the grid and links it with the
+    /// shells already there.
+    fn insert_shell(&mut self, i: usize) {
+        let c32 = self.disks[i].shell;
+        let c = self.shell_centre(i);
+        let cell = self.shell_cell(c);
+        self.grid.insert(i, cell, c32[0], c32[1]);
+        if self.params.pair_collisions {
+            self.link_neighbors(i, cell, c);
+        }
     }
 
     /// Renumbers the disks along a Z-order curve of their shell cells, so
@@ -640,6 +752,9 @@ impl Simulation {
             })
             .collect();
         self.disks = disks;
+        if !self.last_collision.is_empty() {
+            self.last_collision = order.iter().map(|&old| self.last_collision[old as usize]).collect();
+        }
         self.neighbors = self.neighbors.renumbered(&order, &new_index);
         self.grid.clear();
         for i in 0..n {
@@ -747,6 +862,7 @@ mod tests {
             pair_collisions: true,
             shell: 0.6,
             seed: 11,
+            tc: 0.0,
         }
     }
 

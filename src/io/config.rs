@@ -72,11 +72,15 @@ pub struct CollisionsConfig {
     pub q: Option<f64>,
     /// false: disks pass through each other (ideal gas).
     pub pairs: bool,
+    /// TC model against inelastic collapse (Luding & McNamara 1998): a
+    /// collision is elastic when either disk collided less than `tc` ago.
+    /// 0 (the default) turns it off.
+    pub tc: f64,
 }
 
 impl Default for CollisionsConfig {
     fn default() -> Self {
-        CollisionsConfig { qn: None, q: None, pairs: true }
+        CollisionsConfig { qn: None, q: None, pairs: true, tc: 0.0 }
     }
 }
 
@@ -93,11 +97,14 @@ pub struct RunConfig {
     pub warmup_cycles: u64,
     /// Cycles measured.
     pub cycles: u64,
+    /// Write a checkpoint every this many cycles (warm-up included); 0: only
+    /// at the end and when interrupted.
+    pub checkpoint_every: u64,
 }
 
 impl Default for RunConfig {
     fn default() -> Self {
-        RunConfig { seed: 1, cycle: 250.0, warmup_cycles: 20, cycles: 100 }
+        RunConfig { seed: 1, cycle: 250.0, warmup_cycles: 20, cycles: 100, checkpoint_every: 10 }
     }
 }
 
@@ -288,6 +295,7 @@ impl Config {
             pair_collisions: self.collisions.pairs,
             shell: self.engine.shell,
             seed: self.run.seed,
+            tc: self.collisions.tc,
         };
         Resolved { params, q, qn }
     }
@@ -346,6 +354,10 @@ impl Config {
                     format!("must be in [0, 0.5): the restitution 1 - 2q must be in (0, 1] (got {q})"),
                 );
             }
+        }
+        finite("collisions.tc", c.tc)?;
+        if c.tc < 0.0 {
+            return bad("collisions.tc", format!("must be 0 (off) or positive (got {})", c.tc));
         }
         let r = &self.run;
         finite("run.cycle", r.cycle)?;

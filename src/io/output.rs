@@ -57,6 +57,11 @@ impl OutputDir {
         Ok(())
     }
 
+    /// A file written in the folder by other means, to remove on failure.
+    pub fn track(&mut self, name: &str) {
+        self.written.push(self.path.join(name));
+    }
+
     /// The run succeeded: keep everything.
     pub fn keep(mut self) {
         self.keep = true;

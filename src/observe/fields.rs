@@ -15,11 +15,11 @@ use super::circulation::circulation;
 use super::correlation::correlation;
 use super::stats::block_mean_error;
 use crate::engine::{Counters, Observer, Simulation};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A grid of nx × ny cells tiling the box; cell (i, j) has index j·nx + i,
 /// row 0 at the bottom.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Grid {
     pub nx: usize,
     pub ny: usize,
@@ -53,7 +53,7 @@ impl Grid {
 }
 
 /// Per-cell sums over samples.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 struct CellSums {
     count: Vec<f64>,
     sx: Vec<f64>,
@@ -102,7 +102,7 @@ impl CellSums {
 }
 
 /// One window's scalars (a row of windows.csv).
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct WindowRecord {
     pub index: usize,
     pub time: f64,
@@ -232,6 +232,7 @@ pub struct Measurements {
 }
 
 /// The observer that measures fields and scalars window by window.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FieldSampler {
     main: Grid,
     circ: Grid,
