@@ -45,7 +45,7 @@ pub enum JobError {
     #[error("interrupted")]
     Interrupted,
     #[error(
-        "inelastic collapse at t = {time:.6} (cycle {cycle:.2}): {rate:.3e} collisions per particle per unit time, over {COLLAPSE_FACTOR} times the {reference:.3e} of the start; set collisions.tc (e.g. --set collisions.tc=1e-4) to use the TC model, or lower collisions.qn"
+        "inelastic collapse at t = {time:.6} (cycle {cycle:.2}): {rate:.3e} collisions per particle per unit time, over {COLLAPSE_FACTOR} times the initial Enskog rate {reference:.4}; set collisions.tc (e.g. --set collisions.tc=1e-4) to use the TC model, or lower collisions.qn"
     )]
     Collapse { time: f64, rate: f64, reference: f64, cycle: f64 },
 }
@@ -203,8 +203,8 @@ pub struct RunState {
     /// CPU and wall seconds spent before this state was saved.
     pub cpu_seconds: f64,
     pub wall_seconds: f64,
-    /// Collisions per particle per unit time in the first chunk: the yardstick
-    /// of the inelastic-collapse guard.
+    /// Enskog's collisions per particle per unit time at the start: the
+    /// yardstick of the inelastic-collapse guard.
     pub reference_rate: Option<f64>,
 }
 
@@ -262,11 +262,15 @@ pub fn execute<'a>(
 pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks) -> Result<RunResult, JobError> {
     let Resolved { params, q, qn } = config.resolve();
     let wall_start = Instant::now();
-    let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, mut reference_rate) = match resume {
+    let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match resume {
         None => {
             let mut sim = Simulation::new(params.clone())?;
             sim.set_sample_interval(config.measure.sample_interval);
-            (sim, None, 1, 0.0, 0.0, None)
+            // the yardstick of the collapse guard: Enskog's collision rate
+            // of the initial state
+            let density = params.n as f64 / (params.width * params.height);
+            let omega = crate::validate::theory::enskog_frequency(density, params.wall_temperature);
+            (sim, None, 1, 0.0, 0.0, Some(omega))
         }
         Some(r) => {
             let sim = Simulation::from_state(params.clone(), r.engine).map_err(JobError::BadCheckpoint)?;
@@ -281,15 +285,16 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
     let chunk = (total as f64 / 400.0).clamp(0.01, 0.25) * cycle;
     let n = params.n as f64;
     let m = &config.measure;
-    let state_of = |sim: &Simulation, sampler: &Option<FieldSampler>, next_cycle: u64, reference_rate: Option<f64>| RunState {
-        config: config.clone(),
-        engine: sim.state(),
-        sampler: sampler.clone(),
-        next_cycle,
-        cpu_seconds: cpu_before + thread_cpu_seconds() - cpu_start,
-        wall_seconds: wall_before + wall_start.elapsed().as_secs_f64(),
-        reference_rate,
-    };
+    let state_of =
+        |sim: &Simulation, sampler: &Option<FieldSampler>, next_cycle: u64, reference_rate: Option<f64>| RunState {
+            config: config.clone(),
+            engine: sim.state(),
+            sampler: sampler.clone(),
+            next_cycle,
+            cpu_seconds: cpu_before + thread_cpu_seconds() - cpu_start,
+            wall_seconds: wall_before + wall_start.elapsed().as_secs_f64(),
+            reference_rate,
+        };
     for k in first_cycle..=total {
         if k == warmup + 1 && sampler.is_none() {
             sampler = Some(FieldSampler::new(
@@ -314,16 +319,21 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
                 Some(o) => sim.run(stop_at(config, next), o)?,
             }
             // the inelastic-collapse guard
-            let rate = (next - at) / (sim.time() - t0).max(f64::MIN_POSITIVE);
-            match reference_rate {
-                None => reference_rate = Some(rate),
-                Some(r0) if rate > COLLAPSE_FACTOR * r0 => {
-                    return Err(JobError::Collapse { time: sim.time(), rate, reference: r0, cycle: at / cycle });
-                }
-                _ => {}
+            let elapsed = sim.time() - t0;
+            let rate = if elapsed > 0.0 { (next - at) / elapsed } else { f64::INFINITY };
+            if let Some(r0) = reference_rate
+                && pairs
+                && rate > COLLAPSE_FACTOR * r0
+            {
+                return Err(JobError::Collapse { time: sim.time(), rate, reference: r0, cycle: at / cycle });
             }
             at = next;
-            (hooks.progress)(Progress { phase, cycles_done: at / cycle, cycles_total: total as f64, pair_collisions: sim.counters().pair_collisions });
+            (hooks.progress)(Progress {
+                phase,
+                cycles_done: at / cycle,
+                cycles_total: total as f64,
+                pair_collisions: sim.counters().pair_collisions,
+            });
         }
         if k > warmup {
             let measured = k - warmup;
@@ -345,7 +355,12 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
     }
     let _ = n;
     let sampler = sampler.unwrap_or_else(|| {
-        FieldSampler::new(&sim, MeasureConfig::grid_cells(m.grid), MeasureConfig::grid_cells(m.circulation_grid), MeasureConfig::grid_cells(m.correlation_grid))
+        FieldSampler::new(
+            &sim,
+            MeasureConfig::grid_cells(m.grid),
+            MeasureConfig::grid_cells(m.circulation_grid),
+            MeasureConfig::grid_cells(m.correlation_grid),
+        )
     });
     let measurements = sampler.finish();
     let cpu_seconds = cpu_before + thread_cpu_seconds() - cpu_start;

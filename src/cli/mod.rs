@@ -71,7 +71,9 @@ impl From<crate::run::JobError> for CliError {
     fn from(e: crate::run::JobError) -> Self {
         match e {
             crate::run::JobError::Init(e) => CliError::Input(e.to_string()),
-            crate::run::JobError::BadCheckpoint(m) => CliError::Input(format!("the checkpoint does not fit this run: {m}")),
+            crate::run::JobError::BadCheckpoint(m) => {
+                CliError::Input(format!("the checkpoint does not fit this run: {m}"))
+            }
             e => CliError::Failure(e.to_string()),
         }
     }

@@ -6,11 +6,11 @@ use crate::engine::Simulation;
 use crate::io::config::Config;
 use crate::io::output::{OutputDir, next_run_dir};
 use crate::run::{Hooks, JobError, RunResult, RunState, SnapshotSink, Summary, execute_with};
-use std::sync::Arc;
-use std::sync::atomic::AtomicBool;
 use clap::Args;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
@@ -62,9 +62,13 @@ pub fn provenance(summary: &Summary) -> String {
 pub fn run(args: RunArgs) -> Result<(), CliError> {
     let (config, out, resume) = match &args.resume {
         Some(dir) => {
-            let state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| CliError::Input(e.to_string()))?;
+            let state =
+                crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| CliError::Input(e.to_string()))?;
             if dir.join("summary.json").exists() {
-                return Err(CliError::Input(format!("the run in {} has finished already (summary.json exists)", dir.display())));
+                return Err(CliError::Input(format!(
+                    "the run in {} has finished already (summary.json exists)",
+                    dir.display()
+                )));
             }
             (state.config.clone(), dir.clone(), Some(state))
         }
@@ -92,7 +96,9 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     if resume.is_none() {
         dir.write("config.toml", config.to_toml().as_bytes())?;
     }
-    let io_err = |what: &str, e: &dyn std::fmt::Display| CliError::Failure(format!("cannot write {what} in {}: {e}", out.display()));
+    let io_err = |what: &str, e: &dyn std::fmt::Display| {
+        CliError::Failure(format!("cannot write {what} in {}: {e}", out.display()))
+    };
     // snapshots: appended to the existing file when resuming, truncated to
     // the frames the checkpoint has seen (later ones are written again)
     let mut dump = if config.measure.snapshot_every > 0 {
@@ -112,12 +118,14 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     // next chunk with a checkpoint
     let interrupt = Arc::new(AtomicBool::new(false));
     for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, Arc::clone(&interrupt)).map_err(|e| CliError::Failure(format!("cannot handle signals: {e}")))?;
+        signal_hook::flag::register(signal, Arc::clone(&interrupt))
+            .map_err(|e| CliError::Failure(format!("cannot handle signals: {e}")))?;
     }
     let checkpoint_path = out.join(CHECKPOINT);
     let mut last_state: Option<RunState> = None;
     let mut save = |state: &RunState| -> std::io::Result<()> {
-        crate::io::output::write_atomic(&checkpoint_path, &crate::io::checkpoint::encode(state)).map_err(std::io::Error::other)?;
+        crate::io::output::write_atomic(&checkpoint_path, &crate::io::checkpoint::encode(state))
+            .map_err(std::io::Error::other)?;
         last_state = Some(state.clone());
         Ok(())
     };
@@ -178,7 +186,8 @@ fn open_dump_for_resume(path: &Path, state: &RunState) -> std::io::Result<std::f
     let measured_done = (state.next_cycle - 1).saturating_sub(c.run.warmup_cycles);
     let frames = (measured_done / c.measure.snapshot_every as u64) as usize;
     let text = std::fs::read_to_string(path).unwrap_or_default();
-    let keep = if frames == 0 { 0 } else { text.match_indices("ITEM: TIMESTEP").nth(frames).map_or(text.len(), |(k, _)| k) };
+    let keep =
+        if frames == 0 { 0 } else { text.match_indices("ITEM: TIMESTEP").nth(frames).map_or(text.len(), |(k, _)| k) };
     let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(path)?;
     file.set_len(keep as u64)?;
     let mut file = file;
@@ -200,7 +209,11 @@ fn write_partial(dir: &mut OutputDir, state: &RunState) -> Result<(), CliError> 
     dir.write("partial.json", serde_json::to_string_pretty(&progress).unwrap_or_default().as_bytes())?;
     if let Some(sampler) = &state.sampler {
         let m = sampler.finish();
-        let comment = format!("granconv {} seed {} PARTIAL: interrupted run, resume to finish", env!("CARGO_PKG_VERSION"), c.run.seed);
+        let comment = format!(
+            "granconv {} seed {} PARTIAL: interrupted run, resume to finish",
+            env!("CARGO_PKG_VERSION"),
+            c.run.seed
+        );
         dir.write("windows.csv", crate::io::csv::windows_csv(&m.windows, &comment).as_bytes())?;
     }
     Ok(())

@@ -135,7 +135,29 @@ fn random_positions<R: rand::Rng>(p: &Params, rng: &mut R) -> Option<Vec<[f64; 2
 /// N randomly chosen sites of a triangular lattice with spacing slightly
 /// above σ; an error when the box holds fewer than N sites.
 fn lattice_positions<R: rand::Rng>(p: &Params, fraction: f64, rng: &mut R) -> Result<Vec<[f64; 2]>, InitError> {
-    let spacing = SIGMA * (1.0 + 1e-6);
+    // the widest triangular lattice that still has N sites, so that disks
+    // start apart (a lattice of touching disks would collide all at once)
+    let area_per_site = (p.width * p.height) / p.n as f64;
+    let mut spacing = (2.0 * area_per_site / 3f64.sqrt()).sqrt().max(SIGMA * (1.0 + 1e-6));
+    let mut sites = lattice_sites(p, spacing);
+    while sites.len() < p.n && spacing > SIGMA * (1.0 + 1e-6) {
+        spacing = (spacing * 0.995).max(SIGMA * (1.0 + 1e-6));
+        sites = lattice_sites(p, spacing);
+    }
+    if sites.len() < p.n {
+        return Err(InitError::TooDense { n: p.n, width: p.width, height: p.height, fraction, fit: sites.len() });
+    }
+    // partial Fisher-Yates: the first N of a random permutation
+    for k in 0..p.n {
+        let pick = rng.random_range(k..sites.len());
+        sites.swap(k, pick);
+    }
+    sites.truncate(p.n);
+    Ok(sites)
+}
+
+/// The sites of a triangular lattice with the given spacing in the box.
+fn lattice_sites(p: &Params, spacing: f64) -> Vec<[f64; 2]> {
     let row_height = spacing * 3f64.sqrt() / 2.0;
     let (x0, x1) = x_range(p);
     let periodic = p.sides == SideWalls::Periodic;
@@ -155,14 +177,5 @@ fn lattice_positions<R: rand::Rng>(p: &Params, fraction: f64, rng: &mut R) -> Re
             }
         }
     }
-    if sites.len() < p.n {
-        return Err(InitError::TooDense { n: p.n, width: p.width, height: p.height, fraction, fit: sites.len() });
-    }
-    // partial Fisher-Yates: the first N of a random permutation
-    for k in 0..p.n {
-        let pick = rng.random_range(k..sites.len());
-        sites.swap(k, pick);
-    }
-    sites.truncate(p.n);
-    Ok(sites)
+    sites
 }

@@ -27,8 +27,8 @@ use calendar::Calendar;
 use flight::{pair_collision_candidate, time_to_fall, time_to_leave_linear, time_to_rise};
 use neighbors::{NeighborTable, ShellGrid};
 use rand::SeedableRng;
-use serde::{Deserialize, Serialize};
 use rand::rngs::Xoshiro256PlusPlus;
+use serde::{Deserialize, Serialize};
 
 pub use init::InitError;
 
@@ -648,7 +648,6 @@ impl Simulation {
             neighbors.link_if(i, k, ex * ex + ey * ey < limit);
         });
     }
-
 
     /// Everything needed to continue this run exactly (see [`EngineState`]).
     pub fn state(&self) -> EngineState {

@@ -20,9 +20,13 @@ pub enum CheckpointError {
     Read { path: String, source: std::io::Error },
     #[error("{0} is not a granconv checkpoint")]
     NotACheckpoint(String),
-    #[error("{path} has checkpoint format {found}, this granconv ({version}) reads format {FORMAT_VERSION}: resume it with the granconv that wrote it")]
+    #[error(
+        "{path} has checkpoint format {found}, this granconv ({version}) reads format {FORMAT_VERSION}: resume it with the granconv that wrote it"
+    )]
     Version { path: String, found: u32, version: &'static str },
-    #[error("{path} is truncated ({found} of {expected} bytes): it was not written whole; use an earlier copy or start again")]
+    #[error(
+        "{path} is truncated ({found} of {expected} bytes): it was not written whole; use an earlier copy or start again"
+    )]
     Truncated { path: String, found: usize, expected: usize },
     #[error("{0} is corrupted (checksum mismatch)")]
     Corrupted(String),

@@ -1,0 +1,259 @@
+//! Reliability: checkpoints and bit-identical resume after SIGTERM and
+//! kill -9, damaged checkpoints, the inelastic-collapse guard and the TC
+//! model, hostile inputs.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn granconv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
+}
+
+/// A run long enough to be interrupted (~2 s), with a checkpoint every cycle.
+const RUN: [&str; 16] = [
+    "--set",
+    "system.n=1000",
+    "--set",
+    "run.cycle=100",
+    "--set",
+    "run.warmup_cycles=4",
+    "--set",
+    "run.cycles=24",
+    "--set",
+    "run.checkpoint_every=1",
+    "--set",
+    "measure.snapshot_every=3",
+    "--set",
+    "measure.grid=[10, 10]",
+    "--no-plots",
+    "-q",
+];
+
+fn summary_without_timings(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("finished run");
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for key in ["cpu_seconds", "wall_seconds", "collisions_per_second"] {
+        v.as_object_mut().unwrap().remove(key);
+    }
+    v
+}
+
+fn straight_run(dir: &Path) {
+    let mut args = vec!["run", "--out", dir.to_str().unwrap()];
+    args.extend(RUN);
+    let r = granconv(&args);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+}
+
+/// Starts the run, waits for its first checkpoint plus `extra`, then stops
+/// it with `signal` (libc's number).
+fn interrupted_run(dir: &Path, signal: i32, extra: Duration) -> Output {
+    let mut args = vec!["run", "--out", dir.to_str().unwrap()];
+    args.extend(RUN);
+    let child = Command::new(env!("CARGO_BIN_EXE_granconv"))
+        .args(&args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !dir.join("checkpoint.bin").exists() {
+        assert!(start.elapsed() < Duration::from_secs(60), "no checkpoint appeared");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(extra);
+    // SAFETY: sending a signal to our own child process.
+    unsafe { libc::kill(child.id() as i32, signal) };
+    child.wait_with_output().unwrap()
+}
+
+fn resume(dir: &Path) -> Output {
+    granconv(&["run", "--resume", dir.to_str().unwrap(), "-q", "--no-plots"])
+}
+
+fn same_files(a: &Path, b: &Path) {
+    assert_eq!(summary_without_timings(a), summary_without_timings(b));
+    // every array of fields.npz, bit for bit (its metadata holds the timings)
+    let open = |d: &Path| ndarray_npy::NpzReader::new(std::fs::File::open(d.join("fields.npz")).unwrap()).unwrap();
+    let (mut x, mut y) = (open(a), open(b));
+    let names = x.names().unwrap();
+    assert!(names.len() > 10);
+    for name in names.iter().filter(|n| !n.starts_with("metadata_json")) {
+        let (p, q): (ndarray::ArrayD<f64>, ndarray::ArrayD<f64>) = (x.by_name(name).unwrap(), y.by_name(name).unwrap());
+        assert_eq!(p.shape(), q.shape(), "{name}");
+        assert!(p.iter().zip(q.iter()).all(|(u, v)| u.to_bits() == v.to_bits()), "{name} differs after resume");
+    }
+    for file in ["windows.csv", "profiles.csv", "snapshots.lammpstrj"] {
+        let (x, y) = (std::fs::read(a.join(file)).unwrap(), std::fs::read(b.join(file)).unwrap());
+        assert!(x == y, "{file} differs after resume");
+    }
+}
+
+#[test]
+fn a_run_stopped_by_sigterm_resumes_to_bit_identical_results() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (straight, stopped) = (tmp.path().join("straight"), tmp.path().join("stopped"));
+    straight_run(&straight);
+    let r = interrupted_run(&stopped, libc::SIGTERM, Duration::from_millis(300));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    if r.status.code() == Some(0) {
+        panic!("the run finished before the signal arrived; make RUN longer");
+    }
+    assert_eq!(r.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--resume"), "says how to resume: {stderr}");
+    assert!(stopped.join("partial.json").exists());
+    assert!(!stopped.join("summary.json").exists());
+    let r = resume(&stopped);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    same_files(&straight, &stopped);
+    // a finished run cannot be resumed again
+    assert_eq!(resume(&stopped).status.code(), Some(2));
+}
+
+#[test]
+fn a_run_killed_with_sigkill_loses_at_most_the_work_since_its_checkpoint() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (straight, killed) = (tmp.path().join("straight"), tmp.path().join("killed"));
+    straight_run(&straight);
+    let r = interrupted_run(&killed, libc::SIGKILL, Duration::from_millis(500));
+    assert_eq!(r.status.code(), None, "killed by a signal");
+    assert!(!killed.join("summary.json").exists());
+    let r = resume(&killed);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    same_files(&straight, &killed);
+}
+
+#[test]
+fn damaged_checkpoints_are_refused_with_a_message() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let r = interrupted_run(&dir, libc::SIGTERM, Duration::from_millis(0));
+    assert_eq!(r.status.code(), Some(1));
+    let path = dir.join("checkpoint.bin");
+    let good = std::fs::read(&path).unwrap();
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("truncated", good[..good.len() / 2].to_vec()),
+        ("corrupted", {
+            let mut b = good.clone();
+            let k = b.len() - 10;
+            b[k] ^= 1;
+            b
+        }),
+        ("not a granconv checkpoint", b"garbage".to_vec()),
+        ("checkpoint format 7", {
+            let mut b = good.clone();
+            b[8] = 7;
+            b
+        }),
+    ];
+    for (expected, bytes) in cases {
+        std::fs::write(&path, bytes).unwrap();
+        let r = resume(&dir);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{expected}: {stderr}");
+        assert!(stderr.contains(expected), "expected `{expected}` in {stderr}");
+    }
+    let r = granconv(&["run", "--resume", tmp.path().join("nowhere").to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+}
+
+#[test]
+fn inelastic_collapse_is_detected_and_the_tc_model_prevents_it() {
+    let collapsing = [
+        "--set",
+        "system.n=500",
+        "--set",
+        "system.area_fraction=0.4",
+        "--set",
+        "collisions.q=0.4",
+        "--set",
+        "system.froude=0",
+        "--set",
+        "walls.bottom=elastic",
+        "--set",
+        "run.warmup_cycles=0",
+        "--set",
+        "run.cycles=4",
+        "--set",
+        "run.cycle=50",
+        "--set",
+        "measure.grid=[5, 5]",
+        "-q",
+        "--no-plots",
+    ];
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("a");
+    let mut args = vec!["run", "--out", out.to_str().unwrap()];
+    args.extend(collapsing);
+    let r = granconv(&args);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("inelastic collapse") && stderr.contains("collisions.tc"), "{stderr}");
+    let out = tmp.path().join("b");
+    let mut args = vec!["run", "--out", out.to_str().unwrap(), "--set", "collisions.tc=1e-3"];
+    args.extend(collapsing);
+    let r = granconv(&args);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    let s = summary_without_timings(&out);
+    assert!(s["tc_elastic_collisions"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn a_small_tc_leaves_the_measurements_of_a_normal_run_unchanged() {
+    use granconv::io::config::Config;
+    let base = ["system.n=800", "collisions.qn=20", "run.cycle=50", "run.warmup_cycles=20", "run.cycles=30"];
+    let run = |tc: &str| {
+        let mut sets: Vec<String> = base.iter().map(|s| s.to_string()).collect();
+        sets.push(format!("collisions.tc={tc}"));
+        let config = Config::from_toml("", "test", &sets).unwrap();
+        granconv::run::execute(&config, &mut |_| {}, None).unwrap().summary
+    };
+    let (off, on) = (run("0"), run("1e-4"));
+    assert_eq!(off.tc_elastic_collisions, 0);
+    // t_c = 1e-4 is ~1e-4 of a mean free time: a few collisions at most
+    assert!(on.tc_elastic_collisions < on.pair_collisions / 1000, "{}", on.tc_elastic_collisions);
+    let (a, b) = (&off.measured, &on.measured);
+    for (name, x, ex, y, ey) in [
+        ("delta", a.delta, a.delta_err, b.delta, b.delta_err),
+        ("heat_flux_base", a.heat_flux_base, a.heat_flux_base_err, b.heat_flux_base, b.heat_flux_base_err),
+        (
+            "temperature",
+            a.granular_temperature,
+            a.granular_temperature_err,
+            b.granular_temperature,
+            b.granular_temperature_err,
+        ),
+    ] {
+        let err = (ex * ex + ey * ey).sqrt();
+        assert!((x - y).abs() < 4.0 * err, "{name}: {x} ± {ex} vs {y} ± {ey}");
+    }
+}
+
+#[test]
+fn hostile_values_and_places_give_clear_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("x");
+    for (set, expected) in [
+        ("system.froude=nan", "`system.froude`: must be a finite number"),
+        ("system.area_fraction=inf", "`system.area_fraction`: must be a finite number"),
+        ("system.n=0", "`system.n`: must be at least 1"),
+        ("collisions.q=-0.1", "`collisions.q`: must be in [0, 0.5)"),
+        ("collisions.tc=-1", "`collisions.tc`: must be 0 (off) or positive"),
+        ("measure.grid=[500, 500]", "`measure.grid`: [500, 500] cells do not fit"),
+        ("measure.grid=[0, 3]", "`measure.grid`: needs at least 1 cells"),
+        ("measure.window_cycles=3", "must be a multiple of measure.window_cycles"),
+        ("system.area_fraction=0.95", "close-packing"),
+        ("system.n=\"many\"", "invalid type"),
+    ] {
+        let r = granconv(&["run", "--out", out.to_str().unwrap(), "--set", set, "-q"]);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{set}: {stderr}");
+        assert!(stderr.contains(expected), "{set}: expected `{expected}` in {stderr}");
+        assert!(!out.exists(), "{set} left {}", out.display());
+    }
+    // a place nothing can be written to: an I/O failure, exit 1
+    let r = granconv(&["run", "--out", "/proc/granconv-cannot-write-here", "-q"]);
+    assert_eq!(r.status.code(), Some(1), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("cannot create the output folder"));
+}
