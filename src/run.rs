@@ -222,13 +222,16 @@ mod config_as_toml {
     }
 }
 
+/// Saves a run state somewhere (a checkpoint file).
+pub type SaveState<'a> = dyn FnMut(&RunState) -> std::io::Result<()> + 'a;
+
 /// What the driver needs from its caller besides the config.
 pub struct Hooks<'a> {
     pub progress: &'a mut dyn FnMut(Progress),
     pub snapshots: Option<&'a mut dyn SnapshotSink>,
     /// Called with the state every `run.checkpoint_every` cycles, at the end,
     /// and when interrupted.
-    pub checkpoint: Option<&'a mut dyn FnMut(&RunState) -> std::io::Result<()>>,
+    pub checkpoint: Option<&'a mut SaveState<'a>>,
     /// Set (by a signal handler) to stop the run at the next chunk.
     pub interrupt: Option<&'a std::sync::atomic::AtomicBool>,
 }

@@ -222,6 +222,8 @@ pub enum Stop {
     WallCollisions(u64),
     /// At this simulation time (events after it are not processed).
     Time(f64),
+    /// Once this many events (of any kind) have been processed in total.
+    Events(u64),
 }
 
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -408,6 +410,7 @@ impl Simulation {
             let done = match stop {
                 Stop::PairCollisions(n) => self.counters.pair_collisions >= n,
                 Stop::WallCollisions(n) => self.counters.wall_collisions >= n,
+                Stop::Events(n) => self.counters.events >= n,
                 Stop::Time(_) => false,
             };
             if done {
