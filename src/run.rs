@@ -397,7 +397,7 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
             initial: sim.initial_energy(),
             final_: final_energy,
             injected: c.injected(),
-            dissipated: c.dissipated,
+            dissipated: c.dissipated.value(),
             ledger_error: sim.ledger_error(),
         },
         momentum_x: sim.momentum_x(),

@@ -33,7 +33,7 @@ fn energy_ledger_closes_with_a_thermal_base_and_dissipation() {
     }
     let c = s.counters();
     // the ledger is not trivially closed: energy really flowed both ways
-    assert!(c.injected_bottom > s.initial_energy() && c.dissipated > s.initial_energy());
+    assert!(c.injected_bottom.value() > s.initial_energy() && c.dissipated.value() > s.initial_energy());
 }
 
 #[test]

@@ -153,10 +153,10 @@ pub struct Counters {
     pub stale_events: u64,
     pub shell_rebuilds: u64,
     /// Energy that entered through the bottom / top thermal wall.
-    pub injected_bottom: f64,
-    pub injected_top: f64,
+    pub injected_bottom: CompensatedSum,
+    pub injected_top: CompensatedSum,
     /// Energy lost in inelastic pair collisions.
-    pub dissipated: f64,
+    pub dissipated: CompensatedSum,
     /// Vertical momentum given to the disks by the bottom wall and taken by
     /// the top wall, and horizontal momentum taken by the side walls (their
     /// time rates are the forces, i.e. the pressures times the wall lengths).
@@ -169,7 +169,28 @@ pub struct Counters {
 
 impl Counters {
     pub fn injected(&self) -> f64 {
-        self.injected_bottom + self.injected_top
+        self.injected_bottom.value() + self.injected_top.value()
+    }
+}
+
+/// A running sum with Neumaier's compensation: 10⁹ small terms add up to
+/// within a few ulps of the exact sum, instead of drifting by ~sqrt(10⁹)
+/// ulps of the total, so the energy ledger stays closed over long runs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CompensatedSum {
+    sum: f64,
+    compensation: f64,
+}
+
+impl CompensatedSum {
+    #[inline(always)]
+    pub fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        self.compensation += if self.sum.abs() >= x.abs() { (self.sum - t) + x } else { (x - t) + self.sum };
+        self.sum = t;
+    }
+    pub fn value(&self) -> f64 {
+        self.sum + self.compensation
     }
 }
 
@@ -369,7 +390,7 @@ impl Simulation {
     /// |E - E0 - injected + dissipated| / |E0|: zero up to round-off.
     pub fn ledger_error(&self) -> f64 {
         let c = &self.counters;
-        (self.total_energy() - self.initial_energy - c.injected() + c.dissipated).abs() / self.initial_energy.abs()
+        (self.total_energy() - self.initial_energy - c.injected() + c.dissipated.value()).abs() / self.initial_energy.abs()
     }
 
     /// Smallest centre-to-centre distance among near pairs, now, in σ
@@ -510,12 +531,12 @@ impl Simulation {
         if bottom {
             c.impulse_bottom += after - before;
             if kind == HorizontalWall::Thermal {
-                c.injected_bottom += gained;
+                c.injected_bottom.add(gained);
             }
         } else {
             c.impulse_top += before - after;
             if kind == HorizontalWall::Thermal {
-                c.injected_top += gained;
+                c.injected_top.add(gained);
             }
         }
     }
@@ -589,7 +610,7 @@ impl Simulation {
         }
         let (a, b) = (&self.disks[i], &self.disks[j]);
         let kinetic_after = a.vx() * a.vx() + a.vy * a.vy + b.vx() * b.vx() + b.vy * b.vy;
-        self.counters.dissipated += 0.5 * (kinetic_before - kinetic_after);
+        self.counters.dissipated.add(0.5 * (kinetic_before - kinetic_after));
         self.counters.pair_collisions += 1;
         self.predict(i);
         self.predict(j);

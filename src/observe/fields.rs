@@ -314,8 +314,8 @@ impl FieldSampler {
         let c = sim.counters();
         let duration = (sim.time() - self.window_start_time).max(f64::MIN_POSITIVE);
         let width = self.main.width;
-        let injected = c.injected_bottom - self.window_start_counters.injected_bottom;
-        let dissipated = c.dissipated - self.window_start_counters.dissipated;
+        let injected = c.injected_bottom.value() - self.window_start_counters.injected_bottom.value();
+        let dissipated = c.dissipated.value() - self.window_start_counters.dissipated.value();
         let cell_area = self.main.dx() * self.main.dy();
         self.windows.push(WindowRecord {
             index: self.windows.len(),

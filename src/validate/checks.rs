@@ -78,7 +78,7 @@ pub fn energy_ledger(level: Level) -> Outcome {
         let c = s.counters();
         let x = c.pair_collisions as f64;
         change.push((x, s.total_energy() - e0));
-        booked.push((x, c.injected() - c.dissipated));
+        booked.push((x, c.injected() - c.dissipated.value()));
     }
     Outcome {
         rows: vec![Row::new("energy-ledger", "max |E - E0 - injected + dissipated| / E0", 0.0, worst, f64::NAN, 1e-10)],
