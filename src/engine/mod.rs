@@ -135,12 +135,35 @@ pub struct DiskState {
     pub vy: f64,
 }
 
+/// A disk's three candidate next events, as absolute times: the earliest
+/// pair collision (partner in `Disk::partner`), wall hit (`wall_kind`) and
+/// shell exit. Keeping them apart lets a shell rebuild recompute only the
+/// shell exit and the pairs with new neighbours, and a stale pair event only
+/// the pairs: the walls depend on the trajectory alone, which neither changes.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[repr(C, align(32))]
+struct EventCache {
+    pair: f64,
+    wall: f64,
+    shell: f64,
+    wall_kind: u32,
+}
+
+impl EventCache {
+    const NONE: EventCache =
+        EventCache { pair: f64::INFINITY, wall: f64::INFINITY, shell: f64::INFINITY, wall_kind: EV_NONE };
+
+    #[inline(always)]
+    fn earliest(&self) -> f64 {
+        self.pair.min(self.wall).min(self.shell)
+    }
+}
+
 /// What a disk's pending event is: a partner index below N, or one of these.
 const EV_BOTTOM: u32 = u32::MAX - 1;
 const EV_TOP: u32 = u32::MAX - 2;
 const EV_LEFT: u32 = u32::MAX - 3;
 const EV_RIGHT: u32 = u32::MAX - 4;
-const EV_SHELL: u32 = u32::MAX - 5;
 pub(super) const EV_NONE: u32 = u32::MAX;
 
 /// Running totals of what happened, the energy ledger among them.
@@ -199,7 +222,7 @@ impl CompensatedSum {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EngineState {
     disks: Vec<Disk>,
-    event_times: Vec<f64>,
+    events: Vec<EventCache>,
     rng: Xoshiro256PlusPlus,
     now: f64,
     counters: Counters,
@@ -268,6 +291,10 @@ pub struct Simulation {
     next_renumbering: u64,
     /// Time of each disk's last pair collision (TC model only; else empty).
     last_collision: Vec<f64>,
+    events: Vec<EventCache>,
+    /// Scratch marks for telling old neighbours from new ones at a rebuild.
+    marks: Vec<u32>,
+    mark_epoch: u32,
     // constants derived from params for the hot path
     half_g: f64,
     x_lo: f64,
@@ -306,6 +333,9 @@ impl Simulation {
             samples_taken: 0,
             next_renumbering: 0,
             last_collision: if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() },
+            events: vec![EventCache::NONE; n],
+            marks: vec![0; n],
+            mark_epoch: 0,
             disks,
             params,
         };
@@ -390,7 +420,8 @@ impl Simulation {
     /// |E - E0 - injected + dissipated| / |E0|: zero up to round-off.
     pub fn ledger_error(&self) -> f64 {
         let c = &self.counters;
-        (self.total_energy() - self.initial_energy - c.injected() + c.dissipated.value()).abs() / self.initial_energy.abs()
+        (self.total_energy() - self.initial_energy - c.injected() + c.dissipated.value()).abs()
+            / self.initial_energy.abs()
     }
 
     /// Smallest centre-to-centre distance among near pairs, now, in σ
@@ -473,27 +504,31 @@ impl Simulation {
     #[inline(always)]
     fn handle<O: Observer>(&mut self, i: usize, observer: &mut O) {
         self.counters.events += 1;
-        let partner = self.disks[i].partner;
-        if (partner as usize) < self.disks.len() {
-            let j = partner as usize;
+        let e = self.events[i];
+        if e.pair <= e.wall && e.pair <= e.shell {
+            let j = self.disks[i].partner as usize;
             if self.disks[j].count == self.disks[i].partner_count {
                 self.collide(i, j);
             } else {
+                // the partner moved on: only the pair candidates changed
                 self.counters.stale_events += 1;
                 self.advance(i);
-                self.predict(i);
+                self.predict_pairs(i);
+                self.schedule(i);
             }
             return;
         }
         self.advance(i);
-        match partner {
-            EV_SHELL => {
-                self.counters.shell_rebuilds += 1;
-                self.rebuild_shell(i);
-            }
+        if e.shell < e.wall {
+            self.counters.shell_rebuilds += 1;
+            self.rebuild_shell(i);
+            return;
+        }
+        match e.wall_kind {
             EV_BOTTOM => self.hit_horizontal_wall(i, true, observer),
             EV_TOP => self.hit_horizontal_wall(i, false, observer),
             EV_LEFT | EV_RIGHT => {
+                let partner = e.wall_kind;
                 let d = &mut self.disks[i];
                 d.x = if partner == EV_LEFT { self.x_lo } else { self.x_hi };
                 let before = [d.vx(), d.vy];
@@ -642,10 +677,21 @@ impl Simulation {
         let cell = self.shell_cell(c);
         self.grid.insert(i, cell, c32[0], c32[1]);
         if !self.params.pair_collisions {
+            self.predict_shell(i);
+            self.schedule(i);
             return;
+        }
+        // remember the old neighbours: their pair times are already known
+        self.mark_epoch = self.mark_epoch.wrapping_add(1);
+        let epoch = self.mark_epoch;
+        for &j in self.neighbors.of(i) {
+            self.marks[j as usize] = epoch;
         }
         self.neighbors.detach(i);
         self.link_neighbors(i, cell, c);
+        self.predict_shell(i);
+        self.predict_new_pairs(i, epoch);
+        self.schedule(i);
     }
 
     /// Adds the pairs (i, k) of overlapping shells, for all k in the grid.
@@ -677,7 +723,7 @@ impl Simulation {
     pub fn state(&self) -> EngineState {
         EngineState {
             disks: self.disks.clone(),
-            event_times: (0..self.n()).map(|i| self.calendar.time_of(i)).collect(),
+            events: self.events.clone(),
             rng: self.rng.clone(),
             now: self.now,
             counters: self.counters,
@@ -694,7 +740,7 @@ impl Simulation {
     /// trajectory depends on beyond the disks and their pending events.
     pub fn from_state(params: Params, state: EngineState) -> Result<Self, String> {
         let n = params.n;
-        if state.disks.len() != n || state.event_times.len() != n {
+        if state.disks.len() != n || state.events.len() != n {
             return Err(format!("the state holds {} disks, the config {n}", state.disks.len()));
         }
         if params.tc > 0.0 && state.last_collision.len() != n {
@@ -719,14 +765,17 @@ impl Simulation {
             samples_taken: state.samples_taken,
             next_renumbering: state.next_renumbering,
             last_collision: state.last_collision,
+            events: state.events,
+            marks: vec![0; n],
+            mark_epoch: 0,
             disks: state.disks,
             params,
         };
         for i in 0..n {
             sim.insert_shell(i);
         }
-        for (i, &t) in state.event_times.iter().enumerate() {
-            sim.calendar.set(i, t);
+        for i in 0..n {
+            sim.calendar.set(i, sim.events[i].earliest());
         }
         sim.calendar.rebuild();
         Ok(sim)
@@ -778,6 +827,7 @@ impl Simulation {
         if !self.last_collision.is_empty() {
             self.last_collision = order.iter().map(|&old| self.last_collision[old as usize]).collect();
         }
+        self.events = order.iter().map(|&old| self.events[old as usize]).collect();
         self.neighbors = self.neighbors.renumbered(&order, &new_index);
         self.grid.clear();
         for i in 0..n {
@@ -806,14 +856,26 @@ impl Simulation {
         self.grid.cell_at(x, c[1])
     }
 
-    /// Finds disk i's next event (disk i must be at the current time).
+    /// Finds all of disk i's candidate events (disk i must be at the
+    /// current time) and schedules the earliest.
     fn predict(&mut self, i: usize) {
-        let now = self.now;
+        self.predict_walls(i);
+        self.predict_shell(i);
+        self.predict_pairs(i);
+        self.schedule(i);
+    }
+
+    /// Puts disk i's earliest candidate into the calendar.
+    #[inline(always)]
+    fn schedule(&mut self, i: usize) {
+        self.calendar.set(i, self.events[i].earliest());
+    }
+
+    /// The next wall hit: bottom and top on the parabola, sides linear.
+    fn predict_walls(&mut self, i: usize) {
         let d = self.disks[i];
         let vx = d.vx();
         let g = self.params.gravity;
-
-        // the bottom and top walls
         let mut best_t = time_to_fall(d.y - self.y_lo, d.vy, g);
         let mut best = EV_BOTTOM;
         let t_top = time_to_rise(self.y_hi - d.y, d.vy, g);
@@ -828,42 +890,83 @@ impl Simulation {
                 best = if vx > 0.0 { EV_RIGHT } else { EV_LEFT };
             }
         }
+        let e = &mut self.events[i];
+        e.wall = self.now + best_t;
+        e.wall_kind = best;
+    }
 
-        // leaving the shell
+    /// When disk i leaves its square shell.
+    fn predict_shell(&mut self, i: usize) {
+        let d = self.disks[i];
+        let vx = d.vx();
+        let g = self.params.gravity;
         let s = self.params.shell;
         let c = self.shell_centre(i);
         let t_shell = time_to_leave_linear(d.x, vx, c[0] - s, c[0] + s)
             .min(time_to_rise(c[1] + s - d.y, d.vy, g))
             .min(time_to_fall(d.y - (c[1] - s), d.vy, g));
-        if t_shell < best_t {
-            best_t = t_shell;
-            best = EV_SHELL;
-        }
+        self.events[i].shell = self.now + t_shell;
+    }
 
-        // pair collisions with the neighbours, all brought to the current time
+    /// Time until disks i and j touch, both brought to the current time
+    /// (+inf when they never do).
+    #[inline(always)]
+    fn pair_time(&self, d: &Disk, i: usize, j: usize) -> (f64, bool) {
+        let now = self.now;
+        let (g, half_g) = (self.params.gravity, self.half_g);
+        let o = &self.disks[j];
+        let dt = now - o.t;
+        let ovx = o.vx();
+        let dx = d.x - (o.x + ovx * dt) - self.image_offset(i, j);
+        let dy = d.y - (o.y + (o.vy - half_g * dt) * dt);
+        let dvx = d.vx() - ovx;
+        let dvy = d.vy - (o.vy - g * dt);
+        pair_collision_candidate(dx, dy, dvx, dvy, SIGMA * SIGMA)
+    }
+
+    /// The earliest pair collision of disk i with all its neighbours.
+    fn predict_pairs(&mut self, i: usize) {
+        let d = self.disks[i];
+        let mut best_t = f64::INFINITY;
+        let mut best = EV_NONE;
         let mut partner_count = 0;
         if self.params.pair_collisions {
-            let half_g = self.half_g;
             for &j in self.neighbors.of(i) {
-                let j = j as usize;
-                let o = &self.disks[j];
-                let dt = now - o.t;
-                let ovx = o.vx();
-                let dx = d.x - (o.x + ovx * dt) - self.image_offset(i, j);
-                let dy = d.y - (o.y + (o.vy - half_g * dt) * dt);
-                let dvx = vx - ovx;
-                let dvy = d.vy - (o.vy - g * dt);
-                let (t, hit) = pair_collision_candidate(dx, dy, dvx, dvy, SIGMA * SIGMA);
+                let (t, hit) = self.pair_time(&d, i, j as usize);
                 let earlier = hit & (t < best_t);
                 best_t = if earlier { t } else { best_t };
-                best = if earlier { j as u32 } else { best };
-                partner_count = if earlier { o.count } else { partner_count };
+                best = if earlier { j } else { best };
+                partner_count = if earlier { self.disks[j as usize].count } else { partner_count };
             }
         }
         let d = &mut self.disks[i];
         d.partner = best;
         d.partner_count = partner_count;
-        self.calendar.set(i, now + best_t);
+        self.events[i].pair = self.now + best_t;
+    }
+
+    /// After a shell rebuild: the pairs with the neighbours disk i did not
+    /// have before (marked with another epoch) can only come earlier than the
+    /// pair event it has; its trajectory did not change.
+    fn predict_new_pairs(&mut self, i: usize, epoch: u32) {
+        let d = self.disks[i];
+        let mut best_at = self.events[i].pair;
+        let (mut best, mut partner_count) = (d.partner, d.partner_count);
+        for &j in self.neighbors.of(i) {
+            if self.marks[j as usize] == epoch {
+                continue;
+            }
+            let (t, hit) = self.pair_time(&d, i, j as usize);
+            if hit && self.now + t < best_at {
+                best_at = self.now + t;
+                best = j;
+                partner_count = self.disks[j as usize].count;
+            }
+        }
+        let d = &mut self.disks[i];
+        d.partner = best;
+        d.partner_count = partner_count;
+        self.events[i].pair = best_at;
     }
 }
 
@@ -899,6 +1002,7 @@ mod tests {
             b.renumber_spatially();
             // reverse the order too, so that the numbering really changes
             b.disks.reverse();
+            b.events.reverse();
             let n = b.n() as u32;
             let order: Vec<u32> = (0..n).rev().collect();
             let new_index: Vec<u32> = (0..n).map(|k| n - 1 - k).collect();
