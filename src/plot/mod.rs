@@ -256,45 +256,34 @@ fn draw_profiles<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, rows: &[Prof
     let series = |f: fn(&ProfileRow) -> f64| -> Vec<(f64, f64)> {
         rows.iter().filter(|r| f(r).is_finite()).map(|r| (r.height, f(r))).collect()
     };
-    // density
+    // one panel versus height: the caption, the y axis, its range
+    let panel = |area: &DrawingArea<DB, Shift>, caption: &str, y_desc: &str, values: &[f64]| {
+        let (lo, hi) = finite_range(values);
+        let mut chart = ChartBuilder::on(area)
+            .caption(format!("{title}: {caption}"), ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..top, (lo * 0.95).min(0.0)..hi * 1.05)
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("height y / σ")
+            .y_desc(y_desc)
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(err)?;
+        Ok::<_, String>(chart)
+    };
     let n = series(|r| r.density);
-    let (lo, hi) = finite_range(&n.iter().map(|p| p.1).collect::<Vec<_>>());
-    let mut chart = ChartBuilder::on(&left)
-        .caption(format!("{title}: density"), ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..top, (lo * 0.95).min(0.0)..hi * 1.05)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("height y / σ")
-        .y_desc("number density n σ²")
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(err)?;
+    let mut chart = panel(&left, "density", "number density n σ²", &n.iter().map(|p| p.1).collect::<Vec<_>>())?;
     chart.draw_series(LineSeries::new(n.clone(), BLUE.stroke_width(2))).map_err(err)?;
     chart.draw_series(n.iter().map(|&p| Circle::new(p, 3, BLUE.filled()))).map_err(err)?;
-    // temperatures
     let t = series(|r| r.temperature);
     let tx = series(|r| r.temperature_x);
     let ty = series(|r| r.temperature_y);
     let all: Vec<f64> = t.iter().chain(&tx).chain(&ty).map(|p| p.1).collect();
-    let (lo, hi) = finite_range(&all);
-    let mut chart = ChartBuilder::on(&right)
-        .caption(format!("{title}: temperature"), ("sans-serif", 18))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..top, (lo * 0.95).min(0.0)..hi * 1.05)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("height y / σ")
-        .y_desc("granular temperature / T_base")
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(err)?;
+    let mut chart = panel(&right, "temperature", "granular temperature / T_base", &all)?;
     for (data, colour, name) in [(t, BLACK, "T"), (tx, RED, "T_x"), (ty, BLUE, "T_y")] {
         chart
             .draw_series(LineSeries::new(data, colour.stroke_width(2)))
