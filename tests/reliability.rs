@@ -19,7 +19,7 @@ const RUN: [&str; 16] = [
     "--set",
     "run.warmup_cycles=4",
     "--set",
-    "run.cycles=24",
+    "run.cycles=40",
     "--set",
     "run.checkpoint_every=1",
     "--set",
