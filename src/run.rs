@@ -286,7 +286,6 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
     let total = warmup + config.run.cycles;
     let pairs = config.collisions.pairs;
     let chunk = (total as f64 / 400.0).clamp(0.01, 0.25) * cycle;
-    let n = params.n as f64;
     let m = &config.measure;
     let state_of =
         |sim: &Simulation, sampler: &Option<FieldSampler>, next_cycle: u64, reference_rate: Option<f64>| RunState {
@@ -356,7 +355,6 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
             hooks.save(&state_of(&sim, &sampler, k + 1, reference_rate))?;
         }
     }
-    let _ = n;
     let sampler = sampler.unwrap_or_else(|| {
         FieldSampler::new(
             &sim,
