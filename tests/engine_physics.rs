@@ -175,13 +175,7 @@ struct TemperatureSeries(Vec<f64>);
 
 impl Observer for TemperatureSeries {
     fn sample(&mut self, sim: &Simulation, time: f64) {
-        let v2: f64 = (0..sim.n())
-            .map(|i| {
-                let s = sim.state_at(i, time);
-                s.vx * s.vx + s.vy * s.vy
-            })
-            .sum();
-        self.0.push(v2 / (2 * sim.n()) as f64);
+        self.0.push(sim.kinetic_temperature_at(time));
     }
 }
 

@@ -396,15 +396,21 @@ impl Simulation {
             .sum()
     }
 
-    /// Mean kinetic temperature Σ v² / 2N (per degree of freedom, m = 1).
+    /// Mean kinetic temperature Σ v² / 2N (per degree of freedom, m = 1), now.
     pub fn kinetic_temperature(&self) -> f64 {
-        let kinetic: f64 = (0..self.n())
+        self.kinetic_temperature_at(self.now)
+    }
+
+    /// The same at a time `t` no earlier than any disk's last update (a
+    /// sampling time).
+    pub fn kinetic_temperature_at(&self, t: f64) -> f64 {
+        let v2: f64 = (0..self.n())
             .map(|i| {
-                let s = self.state_at(i, self.now);
+                let s = self.state_at(i, t);
                 s.vx * s.vx + s.vy * s.vy
             })
             .sum();
-        kinetic / (2 * self.n()) as f64
+        v2 / (2 * self.n()) as f64
     }
 
     /// Total horizontal momentum in the fixed-point units of the engine, exact.

@@ -28,12 +28,7 @@ impl KineticTemperature {
 
 impl Observer for KineticTemperature {
     fn sample(&mut self, sim: &Simulation, time: f64) {
-        let mut kinetic = 0.0;
-        for i in 0..sim.n() {
-            let s = sim.state_at(i, time);
-            kinetic += s.vx * s.vx + s.vy * s.vy;
-        }
-        self.sum += kinetic / (2 * sim.n()) as f64;
+        self.sum += sim.kinetic_temperature_at(time);
         self.samples += 1;
     }
 }

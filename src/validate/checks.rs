@@ -337,14 +337,8 @@ struct Cooling {
 
 impl Observer for Cooling {
     fn sample(&mut self, sim: &Simulation, time: f64) {
-        let v2: f64 = (0..sim.n())
-            .map(|i| {
-                let s = sim.state_at(i, time);
-                s.vx * s.vx + s.vy * s.vy
-            })
-            .sum();
         let c = 2.0 * sim.counters().pair_collisions as f64 / sim.n() as f64;
-        self.points.push((time, c, v2 / (2 * sim.n()) as f64));
+        self.points.push((time, c, sim.kinetic_temperature_at(time)));
     }
 }
 
