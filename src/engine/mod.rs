@@ -311,34 +311,8 @@ impl Simulation {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
         let disks = init::initial_disks(&params, &mut rng)?;
         let n = params.n;
-        let shell = params.shell;
-        let periodic = params.sides == SideWalls::Periodic;
-        let grid = ShellGrid::new(n, params.width, params.height, SIGMA + 2.0 * shell, periodic);
-        let (x_lo, x_hi) = if periodic { (0.0, params.width) } else { (RADIUS, params.width - RADIUS) };
-        let mut sim = Simulation {
-            half_g: 0.5 * params.gravity,
-            x_lo,
-            x_hi,
-            y_lo: RADIUS,
-            y_hi: params.height - RADIUS,
-            periodic,
-            calendar: Calendar::new(n),
-            grid,
-            neighbors: NeighborTable::new(n, 16),
-            rng,
-            now: 0.0,
-            counters: Counters::default(),
-            initial_energy: 0.0,
-            sample_interval: f64::INFINITY,
-            samples_taken: 0,
-            next_renumbering: 0,
-            last_collision: if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() },
-            events: vec![EventCache::NONE; n],
-            marks: vec![0; n],
-            mark_epoch: 0,
-            disks,
-            params,
-        };
+        let last_collision = if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() };
+        let mut sim = Simulation::assemble(params, disks, rng, last_collision);
         for i in 0..n {
             sim.rebuild_shell(i);
         }
@@ -348,6 +322,38 @@ impl Simulation {
         sim.calendar.rebuild();
         sim.initial_energy = sim.total_energy();
         Ok(sim)
+    }
+
+    /// A simulation of these disks at time 0 with empty grid, neighbour
+    /// lists and calendar, and the constants derived from the parameters.
+    fn assemble(params: Params, disks: Vec<Disk>, rng: Xoshiro256PlusPlus, last_collision: Vec<f64>) -> Self {
+        let n = params.n;
+        let periodic = params.sides == SideWalls::Periodic;
+        let (x_lo, x_hi) = if periodic { (0.0, params.width) } else { (RADIUS, params.width - RADIUS) };
+        Simulation {
+            half_g: 0.5 * params.gravity,
+            x_lo,
+            x_hi,
+            y_lo: RADIUS,
+            y_hi: params.height - RADIUS,
+            periodic,
+            calendar: Calendar::new(n),
+            grid: ShellGrid::new(n, params.width, params.height, SIGMA + 2.0 * params.shell, periodic),
+            neighbors: NeighborTable::new(n, 16),
+            rng,
+            now: 0.0,
+            counters: Counters::default(),
+            initial_energy: 0.0,
+            sample_interval: f64::INFINITY,
+            samples_taken: 0,
+            next_renumbering: 0,
+            last_collision,
+            events: vec![EventCache::NONE; n],
+            marks: vec![0; n],
+            mark_epoch: 0,
+            disks,
+            params,
+        }
     }
 
     pub fn params(&self) -> &Params {
@@ -752,39 +758,28 @@ impl Simulation {
         if params.tc > 0.0 && state.last_collision.len() != n {
             return Err("the state has no collision times for the TC model".into());
         }
-        let periodic = params.sides == SideWalls::Periodic;
-        let mut sim = Simulation {
-            half_g: 0.5 * params.gravity,
-            x_lo: if periodic { 0.0 } else { RADIUS },
-            x_hi: if periodic { params.width } else { params.width - RADIUS },
-            y_lo: RADIUS,
-            y_hi: params.height - RADIUS,
-            periodic,
-            calendar: Calendar::new(n),
-            grid: ShellGrid::new(n, params.width, params.height, SIGMA + 2.0 * params.shell, periodic),
-            neighbors: NeighborTable::new(n, 16),
-            rng: state.rng,
-            now: state.now,
-            counters: state.counters,
-            initial_energy: state.initial_energy,
-            sample_interval: state.sample_interval,
-            samples_taken: state.samples_taken,
-            next_renumbering: state.next_renumbering,
-            last_collision: state.last_collision,
-            events: state.events,
-            marks: vec![0; n],
-            mark_epoch: 0,
-            disks: state.disks,
-            params,
-        };
+        let mut sim = Simulation::assemble(params, state.disks, state.rng, state.last_collision);
+        sim.now = state.now;
+        sim.counters = state.counters;
+        sim.initial_energy = state.initial_energy;
+        sim.sample_interval = state.sample_interval;
+        sim.samples_taken = state.samples_taken;
+        sim.next_renumbering = state.next_renumbering;
+        sim.events = state.events;
         for i in 0..n {
             sim.insert_shell(i);
         }
-        for i in 0..n {
-            sim.calendar.set(i, sim.events[i].earliest());
-        }
-        sim.calendar.rebuild();
+        sim.schedule_all();
         Ok(sim)
+    }
+
+    /// A fresh calendar holding every disk's earliest candidate event.
+    fn schedule_all(&mut self) {
+        self.calendar = Calendar::new(self.n());
+        for i in 0..self.n() {
+            self.calendar.set(i, self.events[i].earliest());
+        }
+        self.calendar.rebuild();
     }
 
     /// Puts disk i's current shell into the grid and links it with the
@@ -841,12 +836,7 @@ impl Simulation {
             let cell = self.shell_cell(self.shell_centre(i));
             self.grid.insert(i, cell, c[0], c[1]);
         }
-        let times: Vec<f64> = order.iter().map(|&old| self.calendar.time_of(old as usize)).collect();
-        self.calendar = Calendar::new(n);
-        for (i, &t) in times.iter().enumerate() {
-            self.calendar.set(i, t);
-        }
-        self.calendar.rebuild();
+        self.schedule_all();
     }
 
     #[inline(always)]
