@@ -151,7 +151,7 @@ pub fn barometric_ideal_gas(level: Level) -> Outcome {
     let cdf = |y: f64| (1.0 - (-g * (y.clamp(lo, hi) - lo)).exp()) / (1.0 - (-g * (hi - lo)).exp());
     let mut worst_n: f64 = 0.0;
     let mut worst_t: f64 = 0.0;
-    let (mut measured, mut theory, mut temps) = (vec![], vec![], vec![]);
+    let (mut measured, mut theory) = (vec![], vec![]);
     let mut tol_n: f64 = 0.0;
     let mut tol_t: f64 = 0.0;
     for b in 0..bins {
@@ -164,7 +164,6 @@ pub fn barometric_ideal_gas(level: Level) -> Outcome {
         // 4σ of the count, the variance tripled for residual correlation
         tol_n = tol_n.max(4.0 * (3.0 / expected).sqrt());
         let t = slabs.v2[b] / (2.0 * slabs.counts[b]);
-        temps.push((mid, t));
         worst_t = worst_t.max((t - 1.0).abs());
         tol_t = tol_t.max(4.0 * (3.0 / slabs.counts[b]).sqrt());
     }
@@ -213,7 +212,7 @@ pub fn elastic_equilibrium(level: Level) -> Outcome {
         profile[k].1
     };
     let mut rows = vec![];
-    let (mut measured, mut temps) = (vec![], vec![]);
+    let mut measured = vec![];
     let mut worst: f64 = 0.0;
     let mut worst_ideal: f64 = 0.0;
     let mut worst_t: f64 = 0.0;
@@ -222,18 +221,15 @@ pub fn elastic_equilibrium(level: Level) -> Outcome {
     for b in 1..bins - 1 {
         let (y0, y1) = (edges[b], edges[b + 1]);
         let density = slabs.counts[b] / (width * (y1 - y0) * samples);
-        let theory = (0..20).map(|k| henderson_at(y0 + (y1 - y0) * (k as f64 + 0.5) / 20.0)).sum::<f64>() / 20.0;
-        let ideal = (0..20)
-            .map(|k| {
-                barometric_profile(n as f64, width, 0.5, height - 0.5, g, 1.0, y0 + (y1 - y0) * (k as f64 + 0.5) / 20.0)
-            })
-            .sum::<f64>()
-            / 20.0;
+        // a profile's mean over the slab, by the midpoint rule on 20 points
+        let slab_mean =
+            |f: &dyn Fn(f64) -> f64| (0..20).map(|k| f(y0 + (y1 - y0) * (k as f64 + 0.5) / 20.0)).sum::<f64>() / 20.0;
+        let theory = slab_mean(&henderson_at);
+        let ideal = slab_mean(&|y| barometric_profile(n as f64, width, 0.5, height - 0.5, g, 1.0, y));
         measured.push((0.5 * (y0 + y1), density));
         worst = worst.max((density / theory - 1.0).abs());
         worst_ideal = worst_ideal.max((density / ideal - 1.0).abs());
         let t = slabs.v2[b] / (2.0 * slabs.counts[b]);
-        temps.push((0.5 * (y0 + y1), t));
         worst_t = worst_t.max((t - 1.0).abs());
     }
     // Henderson is accurate to about 1% below φ = 0.5; sampling adds ~1%
