@@ -355,14 +355,9 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
             hooks.save(&state_of(&sim, &sampler, k + 1, reference_rate))?;
         }
     }
-    let sampler = sampler.unwrap_or_else(|| {
-        FieldSampler::new(
-            &sim,
-            MeasureConfig::grid_cells(m.grid),
-            MeasureConfig::grid_cells(m.circulation_grid),
-            MeasureConfig::grid_cells(m.correlation_grid),
-        )
-    });
+    // run.cycles ≥ 1 (validated): the sampler was made at the first measured
+    // cycle, or came with a checkpoint taken after it
+    let sampler = sampler.expect("at least one measured cycle");
     let measurements = sampler.finish();
     let cpu_seconds = cpu_before + thread_cpu_seconds() - cpu_start;
     let wall_seconds = wall_before + wall_start.elapsed().as_secs_f64();
