@@ -78,12 +78,20 @@ pub struct MeasuredScalars {
     /// Granular temperature of the whole box, with window-averaged cell velocities.
     pub granular_temperature: f64,
     pub granular_temperature_err: f64,
+    /// Channel only: mean travel speed of the rolls along x (observe::rolls).
+    pub roll_speed: Option<f64>,
+    pub roll_speed_err: Option<f64>,
+    /// Channel only: strength of the first horizontal mode of the column-integrated vertical flux.
+    pub roll_mode_amplitude: Option<f64>,
     pub windows: usize,
     pub samples: u64,
 }
 
 impl MeasuredScalars {
-    fn of(m: &Measurements) -> Self {
+    fn of(m: &Measurements, periodic: bool) -> Self {
+        let times: Vec<f64> = m.windows.iter().map(|w| w.time).collect();
+        let rolls = periodic
+            .then(|| crate::observe::rolls::roll_travel(&m.fields.grid, &times, &m.window_uy, &m.window_density));
         MeasuredScalars {
             delta: m.delta.mean,
             delta_err: m.delta.err,
@@ -104,6 +112,9 @@ impl MeasuredScalars {
             c_tot_over_t_err: m.c_tot_over_t.err,
             granular_temperature: m.temperature.mean,
             granular_temperature_err: m.temperature.err,
+            roll_speed: rolls.map(|r| r.speed),
+            roll_speed_err: rolls.map(|r| r.speed_err),
+            roll_mode_amplitude: rolls.map(|r| r.mode_amplitude),
             windows: m.windows.len(),
             samples: m.samples,
         }
@@ -396,7 +407,7 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
         momentum_x: sim.momentum_x(),
         min_distance: sim.min_distance(),
         temperature: measurements.kinetic_temperature,
-        measured: MeasuredScalars::of(&measurements),
+        measured: MeasuredScalars::of(&measurements, config.walls.sides == crate::boundary::SideWalls::Periodic),
         config: config.clone(),
     };
     Ok(RunResult { summary, measurements })

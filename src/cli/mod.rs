@@ -3,10 +3,12 @@
 //! 1 any other failure; each failure prints one line saying what to do.
 
 mod bench;
+mod collect_cmd;
 mod plot_cmd;
 mod progress;
 mod run_cmd;
 mod soak;
+mod sweep_cmd;
 mod validate_cmd;
 
 use clap::{Parser, Subcommand};
@@ -35,6 +37,10 @@ enum Command {
     Soak(soak::SoakArgs),
     /// Run the physics checks against theory, with a table and figures.
     Validate(validate_cmd::ValidateArgs),
+    /// Run a sweep over config values (in parallel here, or as a Slurm array).
+    Sweep(sweep_cmd::SweepArgs),
+    /// Tables, onset fits, figures and report of a sweep folder.
+    Collect(collect_cmd::CollectArgs),
 }
 
 /// A failure, sorted by whose it is.
@@ -95,6 +101,8 @@ pub fn main() -> i32 {
         Command::Plot(args) => plot_cmd::run(args),
         Command::Validate(args) => validate_cmd::run(args),
         Command::Soak(args) => soak::run(args),
+        Command::Sweep(args) => sweep_cmd::run(args),
+        Command::Collect(args) => collect_cmd::run(args),
     };
     match result {
         Ok(()) => 0,
@@ -105,6 +113,8 @@ pub fn main() -> i32 {
         }
     }
 }
+
+pub use run_cmd::CHECKPOINT;
 
 pub(crate) fn default_runs_dir() -> PathBuf {
     PathBuf::from("runs")

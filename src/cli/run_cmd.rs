@@ -33,8 +33,15 @@ pub struct RunArgs {
     pub no_plots: bool,
     /// Continue the run in this folder from its checkpoint.bin (the config
     /// comes from the checkpoint).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "set", "out", "force"])]
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "set", "out", "force", "manifest"])]
     pub resume: Option<PathBuf>,
+    /// Run one line of a sweep's manifest (see `granconv sweep --emit`); a
+    /// finished run is skipped, an interrupted one continued.
+    #[arg(long, value_name = "FILE", requires = "index", conflicts_with_all = ["config", "set", "out", "force"])]
+    pub manifest: Option<PathBuf>,
+    /// The manifest line to run, from 0 (Slurm: $SLURM_ARRAY_TASK_ID).
+    #[arg(long, requires = "manifest")]
+    pub index: Option<usize>,
 }
 
 /// Snapshots are appended to snapshots.lammpstrj as the run goes.
@@ -59,40 +66,25 @@ pub fn provenance(summary: &Summary) -> String {
     )
 }
 
-pub fn run(args: RunArgs) -> Result<(), CliError> {
-    let (config, out, resume) = match &args.resume {
-        Some(dir) => {
-            let state =
-                crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| CliError::Input(e.to_string()))?;
-            if dir.join("summary.json").exists() {
-                return Err(CliError::Input(format!(
-                    "the run in {} has finished already (summary.json exists)",
-                    dir.display()
-                )));
-            }
-            (state.config.clone(), dir.clone(), Some(state))
-        }
-        None => {
-            let config = Config::load(args.config.as_deref(), &args.set)?;
-            let out = args.out.clone().unwrap_or_else(|| next_run_dir(&default_runs_dir()));
-            (config, out, None)
-        }
-    };
-    let mut dir = OutputDir::open(&out, args.force || resume.is_some())?;
-    let (_, qn) = config.dissipation();
-    if !args.quiet {
-        eprintln!(
-            "granconv {}: N = {}, qN = {qn}, sides {:?}, {} + {} cycles of {} collisions per particle; {} {}",
-            env!("CARGO_PKG_VERSION"),
-            config.system.n,
-            config.walls.sides,
-            config.run.warmup_cycles,
-            config.run.cycles,
-            config.run.cycle,
-            if resume.is_some() { "resuming in" } else { "output in" },
-            out.display()
-        );
-    }
+/// One run to do: the config, its folder, and where it starts from.
+pub(crate) struct Job {
+    pub config: Config,
+    pub out: PathBuf,
+    pub resume: Option<RunState>,
+    /// Write into a non-empty folder.
+    pub force: bool,
+    pub no_plots: bool,
+}
+
+/// Runs `job` to its end and writes its files; summary.json is written
+/// last, atomically, so its presence marks a finished run.
+pub(crate) fn run_job(
+    job: Job,
+    interrupt: &Arc<AtomicBool>,
+    progress: &mut dyn FnMut(crate::run::Progress),
+) -> Result<Summary, CliError> {
+    let Job { config, out, resume, force, no_plots } = job;
+    let mut dir = OutputDir::open(&out, force || resume.is_some())?;
     if resume.is_none() {
         dir.write("config.toml", config.to_toml().as_bytes())?;
     }
@@ -114,13 +106,6 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     } else {
         None
     };
-    // SIGINT and SIGTERM (Slurm's warning before a kill) stop the run at the
-    // next chunk with a checkpoint
-    let interrupt = Arc::new(AtomicBool::new(false));
-    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register(signal, Arc::clone(&interrupt))
-            .map_err(|e| CliError::Failure(format!("cannot handle signals: {e}")))?;
-    }
     let checkpoint_path = out.join(CHECKPOINT);
     let mut last_state: Option<RunState> = None;
     let mut save = |state: &RunState| -> std::io::Result<()> {
@@ -129,17 +114,15 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         last_state = Some(state.clone());
         Ok(())
     };
-    let mut reporter = Reporter::new("run", args.quiet);
     let outcome = {
         let hooks = Hooks {
-            progress: &mut |p| reporter.update(p),
+            progress,
             snapshots: dump.as_mut().map(|d| d as &mut dyn SnapshotSink),
             checkpoint: Some(&mut save),
-            interrupt: Some(&interrupt),
+            interrupt: Some(interrupt),
         };
         execute_with(&config, resume, hooks)
     };
-    reporter.finish();
     let result = match outcome {
         Ok(r) => r,
         Err(JobError::Interrupted) => {
@@ -164,13 +147,93 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         let file = d.writer.into_inner().map_err(|e| io_err("snapshots", &e))?;
         file.sync_all().map_err(|e| io_err("snapshots", &e))?;
     }
-    write_results(&mut dir, &result, args.no_plots)?;
-    // summary.json is written last: its presence marks a finished run
+    write_results(&mut dir, &result, no_plots)?;
     let json = serde_json::to_string_pretty(&result.summary).map_err(|e| CliError::Failure(e.to_string()))?;
     dir.write("summary.json", json.as_bytes())?;
     dir.keep();
+    Ok(result.summary)
+}
+
+/// SIGINT and SIGTERM (Slurm's warning before a kill) set the flag; runs
+/// stop at the next chunk with a checkpoint.
+pub(crate) fn interrupt_flag() -> Result<Arc<AtomicBool>, CliError> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register(signal, Arc::clone(&interrupt))
+            .map_err(|e| CliError::Failure(format!("cannot handle signals: {e}")))?;
+    }
+    Ok(interrupt)
+}
+
+pub fn run(args: RunArgs) -> Result<(), CliError> {
+    let job = match (&args.resume, &args.manifest) {
+        (Some(dir), _) => {
+            let state =
+                crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| CliError::Input(e.to_string()))?;
+            if dir.join("summary.json").exists() {
+                return Err(CliError::Input(format!(
+                    "the run in {} has finished already (summary.json exists)",
+                    dir.display()
+                )));
+            }
+            Job {
+                config: state.config.clone(),
+                out: dir.clone(),
+                resume: Some(state),
+                force: true,
+                no_plots: args.no_plots,
+            }
+        }
+        (None, Some(manifest)) => {
+            let Some(index) = args.index else {
+                return Err(CliError::Input("--manifest needs --index (the line to run, from 0)".into()));
+            };
+            let entry = crate::sweep::manifest_entry(manifest, index).map_err(CliError::Input)?;
+            let config = Config::load(Some(&entry.config), &[])?;
+            match crate::sweep::inspect(&entry.out, &config) {
+                crate::sweep::Slot::Finished => {
+                    if !args.quiet {
+                        eprintln!("run {} in {} has finished already", entry.name, entry.out.display());
+                    }
+                    return Ok(());
+                }
+                crate::sweep::Slot::Resume(state) => {
+                    Job { config, out: entry.out, resume: Some(*state), force: true, no_plots: args.no_plots }
+                }
+                crate::sweep::Slot::Fresh => {
+                    Job { config, out: entry.out, resume: None, force: false, no_plots: args.no_plots }
+                }
+            }
+        }
+        (None, None) => {
+            let config = Config::load(args.config.as_deref(), &args.set)?;
+            let out = args.out.clone().unwrap_or_else(|| next_run_dir(&default_runs_dir()));
+            Job { config, out, resume: None, force: args.force, no_plots: args.no_plots }
+        }
+    };
+    let config = &job.config;
+    let (_, qn) = config.dissipation();
     if !args.quiet {
-        print_summary(&result.summary, &out, !args.no_plots);
+        eprintln!(
+            "granconv {}: N = {}, qN = {qn}, sides {:?}, {} + {} cycles of {} collisions per particle; {} {}",
+            env!("CARGO_PKG_VERSION"),
+            config.system.n,
+            config.walls.sides,
+            config.run.warmup_cycles,
+            config.run.cycles,
+            config.run.cycle,
+            if job.resume.is_some() { "resuming in" } else { "output in" },
+            job.out.display()
+        );
+    }
+    let out = job.out.clone();
+    let interrupt = interrupt_flag()?;
+    let mut reporter = Reporter::new("run", args.quiet);
+    let outcome = run_job(job, &interrupt, &mut |p| reporter.update(p));
+    reporter.finish();
+    let summary = outcome?;
+    if !args.quiet {
+        print_summary(&summary, &out, !args.no_plots);
     }
     Ok(())
 }

@@ -9,6 +9,7 @@
 use crate::io::output::write_atomic;
 use crate::observe::fields::{Field, ProfileRow};
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
@@ -334,16 +335,114 @@ pub fn run_pictures(
             .collect();
         window_strip(dir, "windows-mass-flux", field, &panels, title)?;
         written.push("windows-mass-flux".to_string());
+        let flux: Vec<Vec<f64>> = windows
+            .uy
+            .iter()
+            .zip(windows.density)
+            .map(|(u, n)| crate::observe::rolls::column_flux(&field.grid, u, n))
+            .collect();
+        space_time(dir, "space-time", field.grid.width, &flux, &format!("{title}: column vertical flux J(x)"))?;
+        written.push("space-time".to_string());
     }
     Ok(written)
 }
 
-/// One curve of a line plot: points, or a line (theory).
+/// Blue (negative) through white to red (positive), for signed fields.
+fn diverging(t: f64) -> RGBColor {
+    let t = t.clamp(-1.0, 1.0);
+    let mix = |a: f64, b: f64, f: f64| (a + (b - a) * f).round() as u8;
+    if t < 0.0 {
+        RGBColor(mix(255.0, 33.0, -t), mix(255.0, 102.0, -t), mix(255.0, 172.0, -t))
+    } else {
+        RGBColor(mix(255.0, 178.0, t), mix(255.0, 24.0, t), mix(255.0, 43.0, t))
+    }
+}
+
+/// A space-time diagram: one row per window (time upwards), one column per
+/// grid column, coloured by `rows[window][column]` on a symmetric scale.
+pub fn space_time(dir: &Path, name: &str, width: f64, rows: &[Vec<f64>], title: &str) -> PlotResult {
+    let windows = rows.len();
+    let columns = rows.first().map_or(0, Vec::len);
+    let scale = rows.iter().flatten().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+    both_formats(dir, name, (760, 640), &|backend| {
+        with_area!(backend, area => {
+            area.fill(&WHITE).map_err(err)?;
+            let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 as i32 - 110);
+            let mut chart = ChartBuilder::on(&main)
+                .caption(title, ("sans-serif", 17))
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(56)
+                .build_cartesian_2d(0.0..width, 0.0..windows.max(1) as f64)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc("x / σ")
+                .y_desc("window")
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(err)?;
+            let dx = width / columns.max(1) as f64;
+            chart
+                .draw_series(rows.iter().enumerate().flat_map(|(w, row)| {
+                    row.iter().enumerate().map(move |(i, v)| {
+                        let colour = if v.is_finite() { diverging(v / scale) } else { WHITE };
+                        Rectangle::new([(i as f64 * dx, w as f64), ((i + 1) as f64 * dx, w as f64 + 1.0)], colour.filled())
+                    })
+                }))
+                .map_err(err)?;
+            let mut cb = ChartBuilder::on(&bar)
+                .margin_top(40)
+                .margin_bottom(50)
+                .margin_right(10)
+                .y_label_area_size(60)
+                .caption("J", ("sans-serif", 14))
+                .build_cartesian_2d(0.0..1.0, -scale..scale)
+                .map_err(err)?;
+            cb.configure_mesh().disable_mesh().disable_x_axis().label_style(("sans-serif", 12)).draw().map_err(err)?;
+            let steps = 64;
+            cb.draw_series((0..steps).map(|k| {
+                let a = -scale + 2.0 * scale * k as f64 / steps as f64;
+                let b = -scale + 2.0 * scale * (k + 1) as f64 / steps as f64;
+                Rectangle::new([(0.0, a), (1.0, b)], diverging(-1.0 + 2.0 * (k as f64 + 0.5) / steps as f64).filled())
+            }))
+            .map_err(err)?;
+            Ok::<(), String>(())
+        })
+    })
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    /// Measured points (with error bars when the series has errors).
+    Points,
+    /// A solid line (theory).
+    Line,
+    /// A dashed line (a fit).
+    Dashed,
+}
+
+/// One curve of a line plot.
 pub struct Series {
     pub label: String,
     pub points: Vec<(f64, f64)>,
-    pub line: bool,
+    pub style: Style,
     pub colour: RGBColor,
+    /// One standard error per point, or empty for none.
+    pub errors: Vec<f64>,
+}
+
+impl Series {
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: Style, colour: RGBColor) -> Series {
+        Series { label: label.into(), points, style, colour, errors: Vec::new() }
+    }
+
+    pub fn with_errors(mut self, errors: Vec<f64>) -> Series {
+        self.errors = errors;
+        self
+    }
 }
 
 /// A plain x-y plot of measured points against theory curves.
@@ -365,7 +464,15 @@ fn draw_xy<DB: DrawingBackend>(
 ) -> PlotResult {
     area.fill(&WHITE).map_err(err)?;
     let xs: Vec<f64> = series.iter().flat_map(|s| s.points.iter().map(|p| p.0)).collect();
-    let ys: Vec<f64> = series.iter().flat_map(|s| s.points.iter().map(|p| p.1)).collect();
+    let ys: Vec<f64> = series
+        .iter()
+        .flat_map(|s| {
+            s.points.iter().enumerate().flat_map(|(k, p)| {
+                let e = s.errors.get(k).copied().filter(|e| e.is_finite()).unwrap_or(0.0);
+                [p.1 - e, p.1 + e]
+            })
+        })
+        .collect();
     let (x0, x1) = finite_range(&xs);
     let (y0, y1) = finite_range(&ys);
     let pad = 0.05 * (y1 - y0);
@@ -379,19 +486,40 @@ fn draw_xy<DB: DrawingBackend>(
     chart.configure_mesh().x_desc(x_label).y_desc(y_label).label_style(("sans-serif", 13)).draw().map_err(err)?;
     for s in series {
         let colour = s.colour;
-        let points: Vec<(f64, f64)> = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
-        if s.line {
-            chart
-                .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                .map_err(err)?
-                .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
-        } else {
-            chart
-                .draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled())))
-                .map_err(err)?
-                .label(s.label.clone())
-                .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+        let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+        let points: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
+        match s.style {
+            Style::Line => {
+                chart
+                    .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+                    .map_err(err)?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+            }
+            Style::Dashed => {
+                chart
+                    .draw_series(DashedLineSeries::new(points, 8, 5, colour.stroke_width(2)))
+                    .map_err(err)?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| {
+                        DashedPathElement::new(vec![(x, y), (x + 20, y)], 6, 3, colour.stroke_width(2))
+                    });
+            }
+            Style::Points => {
+                let bars: Vec<_> = s
+                    .points
+                    .iter()
+                    .zip(&s.errors)
+                    .filter(|(p, e)| finite(p) && e.is_finite() && **e > 0.0)
+                    .map(|(p, e)| ErrorBar::new_vertical(p.0, p.1 - e, p.1, p.1 + e, colour.stroke_width(1), 6))
+                    .collect();
+                chart.draw_series(bars).map_err(err)?;
+                chart
+                    .draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled())))
+                    .map_err(err)?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+            }
         }
     }
     chart

@@ -6,7 +6,7 @@ use super::{Figure, Level, Outcome, Row};
 use crate::engine::{Observer, Simulation, Stop, Wall};
 use crate::io::config::Config;
 use crate::observe::stats::block_mean_error;
-use crate::plot::Series;
+use crate::plot::{Series, Style};
 use plotters::style::{BLACK, BLUE, RED, RGBColor};
 
 fn sim(sets: &[String]) -> Simulation {
@@ -19,11 +19,11 @@ fn sets(items: &[&str]) -> Vec<String> {
 }
 
 fn points(label: &str, data: Vec<(f64, f64)>, colour: RGBColor) -> Series {
-    Series { label: label.into(), points: data, line: false, colour }
+    Series::new(label, data, Style::Points, colour)
 }
 
 fn line(label: &str, data: Vec<(f64, f64)>, colour: RGBColor) -> Series {
-    Series { label: label.into(), points: data, line: true, colour }
+    Series::new(label, data, Style::Line, colour)
 }
 
 fn figure(name: &str, title: &str, x: &str, y: &str, series: Vec<Series>) -> Figure {

@@ -1,0 +1,255 @@
+//! What a finished sweep gives: a table of runs, a table averaged over seeds,
+//! onset fits and the paper's figures with a report.
+//!
+//! - `runs.csv`: one row per finished run: index, name, the varied keys, then
+//!   every number of its summary.json (with its `_err`), plus |Φ|.
+//! - `aggregated.csv`: one row per combination of the varied keys other than
+//!   `run.seed`: for every quantity its mean over seeds, its standard error
+//!   (the spread of the seeds over sqrt(count); with one seed, the run's own
+//!   block error) and the count.
+//! - `fits.json`: the onset fits (module `fit`).
+//!
+//! CSV files start with one `#` comment line (provenance): pandas reads them
+//! with `comment="#"`, numpy with `genfromtxt(..., names=True, delimiter=",")`.
+
+pub mod fit;
+pub mod report;
+
+use crate::boundary::SideWalls;
+use crate::sweep::Plan;
+use fit::{Group, OnsetFit};
+use serde::Serialize;
+use std::path::Path;
+
+/// One finished run: its varied values and the numbers of its summary.
+#[derive(Clone, Debug)]
+pub struct RunRow {
+    pub index: usize,
+    pub name: String,
+    pub values: Vec<(String, toml::Value)>,
+    pub scalars: Vec<(String, f64)>,
+    pub periodic: bool,
+}
+
+impl RunRow {
+    pub fn get(&self, key: &str) -> f64 {
+        self.scalars.iter().find(|(k, _)| k == key).map_or(f64::NAN, |(_, v)| *v)
+    }
+}
+
+/// The finished runs of a sweep folder.
+pub struct Collected {
+    pub plan: Plan,
+    pub columns: Vec<String>,
+    pub rows: Vec<RunRow>,
+    /// Names of the runs without a summary.json.
+    pub missing: Vec<String>,
+}
+
+/// The numbers of a summary.json, in the file's order; nested objects other
+/// than the config are flattened as `object_key`, nulls read as NaN.
+fn numbers(value: &serde_json::Value, prefix: &str, out: &mut Vec<(String, f64)>) {
+    if let serde_json::Value::Object(map) = value {
+        for (k, v) in map {
+            let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}_{k}") };
+            match v {
+                serde_json::Value::Number(n) => out.push((key, n.as_f64().unwrap_or(f64::NAN))),
+                serde_json::Value::Null => out.push((key, f64::NAN)),
+                serde_json::Value::Object(_) if k != "config" => numbers(v, &key, out),
+                _ => {}
+            }
+        }
+    }
+}
+
+/// Reads every finished run of the sweep in `dir`.
+pub fn collect(dir: &Path) -> Result<Collected, String> {
+    let plan = Plan::read(dir)?;
+    let mut rows = Vec::new();
+    let mut missing = Vec::new();
+    for r in &plan.runs {
+        let path = dir.join("runs").join(&r.name).join("summary.json");
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            missing.push(r.name.clone());
+            continue;
+        };
+        let json: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| format!("{}: not a summary: {e}", path.display()))?;
+        let mut scalars = Vec::new();
+        numbers(&json, "", &mut scalars);
+        let circulation = scalars.iter().find(|(k, _)| k == "circulation").map_or(f64::NAN, |p| p.1);
+        let circulation_err = scalars.iter().find(|(k, _)| k == "circulation_err").map_or(f64::NAN, |p| p.1);
+        scalars.push(("abs_circulation".into(), circulation.abs()));
+        scalars.push(("abs_circulation_err".into(), circulation_err));
+        rows.push(RunRow {
+            index: r.index,
+            name: r.name.clone(),
+            values: r.values.clone(),
+            scalars,
+            periodic: r.config.walls.sides == SideWalls::Periodic,
+        });
+    }
+    let columns = rows.first().map(|r| r.scalars.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
+    Ok(Collected { plan, columns, rows, missing })
+}
+
+fn cell(v: f64) -> String {
+    if v.is_finite() { format!("{v}") } else { "nan".into() }
+}
+
+fn value_text(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        v => v.to_string(),
+    }
+}
+
+/// Quantities worth averaging: every column but errors and bookkeeping.
+fn averaged_columns(columns: &[String]) -> Vec<&String> {
+    columns.iter().filter(|c| !c.ends_with("_err") && c.as_str() != "seed").collect()
+}
+
+/// Varied keys and their values.
+pub type Values = Vec<(String, toml::Value)>;
+
+/// Rows grouped by the varied values other than `skip` keys, in order of appearance.
+pub fn groups<'a>(rows: &'a [RunRow], skip: &[&str]) -> Vec<(Values, Vec<&'a RunRow>)> {
+    let mut out: Vec<(Values, Vec<&RunRow>)> = Vec::new();
+    for r in rows {
+        let key: Vec<(String, toml::Value)> =
+            r.values.iter().filter(|(k, _)| !skip.contains(&k.as_str())).cloned().collect();
+        match out.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, members)) => members.push(r),
+            None => out.push((key, vec![r])),
+        }
+    }
+    out
+}
+
+/// Mean and standard error over seeds (see the module's text).
+pub fn mean_stderr(members: &[&RunRow], column: &str) -> (f64, f64) {
+    let v: Vec<f64> = members.iter().map(|r| r.get(column)).filter(|v| v.is_finite()).collect();
+    let n = v.len() as f64;
+    if v.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let mean = v.iter().sum::<f64>() / n;
+    if v.len() == 1 {
+        return (mean, members[0].get(&format!("{column}_err")));
+    }
+    let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+impl Collected {
+    fn comment(&self) -> String {
+        format!(
+            "# granconv {} sweep `{}`: {} of {} runs finished (configs in configs/, seeds in the seed column)",
+            env!("CARGO_PKG_VERSION"),
+            self.plan.name,
+            self.rows.len(),
+            self.plan.runs.len()
+        )
+    }
+
+    /// runs.csv
+    pub fn runs_csv(&self) -> String {
+        let mut s = self.comment() + "\n";
+        let mut header = vec!["index".to_string(), "name".to_string()];
+        header.extend(self.plan.vary.iter().cloned());
+        header.extend(self.columns.iter().cloned());
+        s.push_str(&header.join(","));
+        s.push('\n');
+        for r in &self.rows {
+            let mut line = vec![r.index.to_string(), r.name.clone()];
+            line.extend(r.values.iter().map(|(_, v)| value_text(v)));
+            line.extend(self.columns.iter().map(|c| cell(r.get(c))));
+            s.push_str(&line.join(","));
+            s.push('\n');
+        }
+        s
+    }
+
+    /// aggregated.csv
+    pub fn aggregated_csv(&self) -> String {
+        let mut s = self.comment() + "\n";
+        let keys: Vec<&String> = self.plan.vary.iter().filter(|k| k.as_str() != "run.seed").collect();
+        let columns = averaged_columns(&self.columns);
+        let mut header: Vec<String> = keys.iter().map(|k| k.to_string()).collect();
+        header.push("count".into());
+        for c in &columns {
+            header.push(format!("{c}_mean"));
+            header.push(format!("{c}_stderr"));
+        }
+        s.push_str(&header.join(","));
+        s.push('\n');
+        for (key, members) in groups(&self.rows, &["run.seed"]) {
+            let mut line: Vec<String> = key.iter().map(|(_, v)| value_text(v)).collect();
+            line.push(members.len().to_string());
+            for c in &columns {
+                let (m, e) = mean_stderr(&members, c);
+                line.push(cell(m));
+                line.push(cell(e));
+            }
+            s.push_str(&line.join(","));
+            s.push('\n');
+        }
+        s
+    }
+
+    /// The onset fits of each series (the runs that differ only in qN and seed).
+    pub fn fits(&self) -> Vec<SeriesFit> {
+        let mut out = Vec::new();
+        let a = &self.plan.analysis;
+        for (key, members) in groups(&self.rows, &["run.seed", "collisions.qn", "collisions.q"]) {
+            let periodic = members[0].periodic;
+            // (observable, transform before fitting, with a baseline)
+            type Fitted = (&'static str, fn(f64) -> f64, bool);
+            let observables: &[Fitted] = if periodic {
+                &[("c_tot", identity, true), ("c_tot_over_t", identity, true)]
+            } else {
+                &[("circulation", f64::abs, false)]
+            };
+            for &(observable, transform, baseline) in observables {
+                let fitted: Vec<&RunRow> = members.iter().copied().filter(|r| a.in_fit_range(r.get("qn"))).collect();
+                let mut by_qn: Vec<Group> = Vec::new();
+                for r in &fitted {
+                    let (x, v, e) = (r.get("qn"), r.get(observable), r.get(&format!("{observable}_err")));
+                    match by_qn.iter_mut().find(|g| g.x == x) {
+                        Some(g) => g.runs.push((v, e)),
+                        None => by_qn.push(Group { x, runs: vec![(v, e)] }),
+                    }
+                }
+                let fit = fit::fit_with_bootstrap(&by_qn, transform, baseline, a.bootstrap as usize, 20001);
+                out.push(SeriesFit {
+                    series: key.iter().map(|(k, v)| (k.clone(), value_text(v))).collect(),
+                    observable: observable.to_string(),
+                    model: if baseline {
+                        "b + A sqrt(qN - qN_c) above qN_c, b below".into()
+                    } else {
+                        "A sqrt(qN - qN_c) above qN_c, 0 below, fitted to |Φ|".into()
+                    },
+                    qn_range: (a.fit_min_qn, a.fit_max_qn),
+                    fit,
+                });
+            }
+        }
+        out
+    }
+}
+
+fn identity(v: f64) -> f64 {
+    v
+}
+
+/// One fitted observable of one series.
+#[derive(Clone, Debug, Serialize)]
+pub struct SeriesFit {
+    /// The varied keys (other than qN and seed) that define the series.
+    pub series: Vec<(String, String)>,
+    pub observable: String,
+    pub model: String,
+    pub qn_range: (Option<f64>, Option<f64>),
+    /// None when too few runs are in range.
+    pub fit: Option<OnsetFit>,
+}

@@ -1,0 +1,348 @@
+//! The paper's figures from a collected sweep, and report.md beside them.
+//!
+//! - fig2-delta-heat-flux: Δ and Q(0) (rescaled onto Δ's axis) against qN;
+//! - fig3-circulation: the signed Φ of every run with ±A sqrt(qN - qN_c)
+//!   dashed (box series);
+//! - fig5-c-tot and c-tot-over-t: C_tot and C_tot / T with their fits
+//!   (channel series); roll-speed: how fast the channel's rolls travel.
+//!
+//! The paper's published curves are drawn beside ours, never fitted to.
+
+use super::fit::{OnsetFit, model};
+use super::{Collected, RunRow, SeriesFit, groups, mean_stderr};
+use crate::plot::{Series, Style, xy_plot};
+use plotters::style::{BLACK, BLUE, RED, RGBColor};
+use std::fmt::Write as _;
+use std::path::Path;
+
+const GREY: RGBColor = RGBColor(120, 120, 120);
+const GREEN: RGBColor = RGBColor(0, 140, 70);
+
+/// The paper's fits (PRL 85, 1230): box Φ = ±0.04 sqrt(qN - 3.8), channel
+/// C_tot = 0.0013 sqrt(qN - 18).
+pub const PAPER_BOX: (f64, f64) = (3.8, 0.04);
+pub const PAPER_CHANNEL: (f64, f64) = (18.0, 0.0013);
+
+fn curve(f: impl Fn(f64) -> f64, x1: f64) -> Vec<(f64, f64)> {
+    (0..=400).map(|k| x1 * k as f64 / 400.0).map(|x| (x, f(x))).collect()
+}
+
+fn runs_of(members: &[&RunRow], column: &str) -> (Vec<(f64, f64)>, Vec<f64>) {
+    let points = members.iter().map(|r| (r.get("qn"), r.get(column))).collect();
+    let errors = members.iter().map(|r| r.get(&format!("{column}_err"))).collect();
+    (points, errors)
+}
+
+/// (qN, mean, stderr) over seeds at each qN.
+fn means(members: &[&RunRow], column: &str) -> Vec<(f64, f64, f64)> {
+    let rows: Vec<RunRow> = members.iter().map(|r| (*r).clone()).collect();
+    groups(&rows, &["run.seed"])
+        .iter()
+        .map(|(_, m)| {
+            let (mean, err) = mean_stderr(m, column);
+            (m[0].get("qn"), mean, err)
+        })
+        .collect()
+}
+
+fn mean_series(label: &str, data: &[(f64, f64, f64)], colour: RGBColor) -> Series {
+    Series::new(label, data.iter().map(|d| (d.0, d.1)).collect(), Style::Points, colour)
+        .with_errors(data.iter().map(|d| d.2).collect())
+}
+
+fn pm(v: f64, e: f64) -> String {
+    if e.is_finite() && e > 0.0 {
+        let digits = (2 - e.log10().floor() as i32).clamp(1, 8) as usize;
+        format!("{v:.digits$} ± {e:.digits$}")
+    } else {
+        format!("{v:.4}")
+    }
+}
+
+fn fit_of<'a>(fits: &'a [SeriesFit], series: &[(String, String)], observable: &str) -> Option<&'a OnsetFit> {
+    fits.iter().find(|f| f.series == series && f.observable == observable).and_then(|f| f.fit.as_ref())
+}
+
+/// Draws the figures of every series and writes report.md; returns the
+/// figure names.
+pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String>, String> {
+    let mut md = String::new();
+    let _ = writeln!(md, "# Sweep `{}`\n", c.plan.name);
+    let _ = writeln!(
+        md,
+        "granconv {}; {} of {} runs finished; varied: {}. Tables: `runs.csv` (one row per run), \
+         `aggregated.csv` (mean over seeds, standard error, count), `fits.json`. \
+         Each run's folder under `runs/` has its fields (`fields.npz`, `fields.vti`) and pictures.\n",
+        env!("CARGO_PKG_VERSION"),
+        c.rows.len(),
+        c.plan.runs.len(),
+        c.plan.vary.iter().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
+    );
+    if !c.missing.is_empty() {
+        let _ = writeln!(md, "Not finished (left out of everything below): {}.\n", c.missing.join(", "));
+    }
+    let all = groups(&c.rows, &["run.seed", "collisions.qn", "collisions.q"]);
+    let mut names = Vec::new();
+    for (k, (key, members)) in all.iter().enumerate() {
+        let series: Vec<(String, String)> = key.iter().map(|(k, v)| (k.clone(), super::value_text(v))).collect();
+        let prefix = if all.len() == 1 { String::new() } else { format!("series{k}-") };
+        if all.len() > 1 {
+            let what: Vec<String> = series.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            let _ = writeln!(md, "## Series {k}: {}\n", what.join(", "));
+        }
+        let periodic = members[0].periodic;
+        let x1 = members.iter().map(|r| r.get("qn")).fold(0.0, f64::max);
+        let title_sides = if periodic { "periodic channel" } else { "box" };
+
+        // Fig. 2: Δ and rescaled Q(0)
+        let delta = means(members, "delta");
+        let heat = means(members, "heat_flux_base");
+        let dmax = delta.iter().map(|d| d.1).fold(f64::NEG_INFINITY, f64::max);
+        let qmax = heat.iter().map(|d| d.1).fold(f64::NEG_INFINITY, f64::max);
+        let scale = round_2(dmax / qmax);
+        let scaled: Vec<(f64, f64, f64)> = heat.iter().map(|d| (d.0, d.1 * scale, d.2 * scale)).collect();
+        let name = format!("{prefix}fig2-delta-heat-flux");
+        xy_plot(
+            dir,
+            &name,
+            &format!("Δ = T(0) - T(L) and Q(0) ({title_sides})"),
+            "qN",
+            "Δ, Q(0) rescaled",
+            &[mean_series("Δ (mean over seeds)", &delta, BLUE), mean_series(&format!("Q(0) × {scale}"), &scaled, RED)],
+        )?;
+        names.push(name.clone());
+        let peak = delta.iter().filter(|d| d.1.is_finite()).max_by(|a, b| a.1.total_cmp(&b.1));
+        let _ = writeln!(md, "![Δ and Q(0)]({name}.png)\n");
+        if let Some(p) = peak {
+            let _ = writeln!(
+                md,
+                "Δ is largest at qN = {} (Δ = {}) on this grid of qN; the paper's Δ peaks near qN ≈ 4. \
+                 Q(0) rises with qN throughout (it equals the dissipation rate, checked per run in summary.json).\n",
+                p.0,
+                pm(p.1, p.2)
+            );
+        }
+
+        if !periodic {
+            // Fig. 3: signed Φ with ±fit dashed
+            let (points, errors) = runs_of(members, "circulation");
+            let mut plot = vec![Series::new("Φ, each run", points, Style::Points, BLUE).with_errors(errors)];
+            let fit = fit_of(fits, &series, "circulation");
+            if let Some(f) = fit {
+                let label = format!("±{:.4} sqrt(qN - {:.2}) (fit)", f.amplitude, f.onset);
+                plot.push(Series::new(label, curve(|x| model(f, x), x1), Style::Dashed, RED));
+                plot.push(Series::new("", curve(|x| -model(f, x), x1), Style::Dashed, RED));
+            }
+            let paper = |x: f64| PAPER_BOX.1 * (x - PAPER_BOX.0).max(0.0).sqrt();
+            plot.push(Series::new("±0.04 sqrt(qN - 3.8) (paper)", curve(paper, x1), Style::Line, GREY));
+            plot.push(Series::new("", curve(|x| -paper(x), x1), Style::Line, GREY));
+            let name = format!("{prefix}fig3-circulation");
+            xy_plot(dir, &name, "Circulation Φ (box)", "qN", "Φ", &plot)?;
+            names.push(name.clone());
+            let _ = writeln!(md, "![Φ against qN]({name}.png)\n");
+            let _ = writeln!(md, "| box | measured | paper |\n|---|---|---|");
+            match fit {
+                Some(f) => {
+                    let _ = writeln!(md, "| onset qN_c of \\|Φ\\| | {} | {} |", pm(f.onset, f.onset_err), PAPER_BOX.0);
+                    let _ = writeln!(md, "| amplitude A | {} | {} |", pm(f.amplitude, f.amplitude_err), PAPER_BOX.1);
+                    let _ = writeln!(md, "| rms residual of the fit | {:.4} | |", f.rms_residual);
+                }
+                None => {
+                    let _ = writeln!(md, "| onset | too few runs to fit | {} |", PAPER_BOX.0);
+                }
+            }
+            if let Some(p) = peak {
+                let _ = writeln!(md, "| qN of the largest Δ | {} | ≈ 4 |", p.0);
+            }
+            let _ = writeln!(md);
+            let range = c.plan.analysis.fit_max_qn.map_or(String::new(), |h| format!(" up to qN = {h}"));
+            let _ = writeln!(
+                md,
+                "Fit: {} runs{range}, |Φ| = A sqrt(qN - qN_c) above qN_c and 0 below, least squares; errors from {} \
+                 bootstrap resamples over seeds (each value also moved by its own block error). Φ's sign is the roll's \
+                 sense and is random from run to run, so the fit uses |Φ| and the figure shows the signed values.\n",
+                fit.map_or(0, |f| f.points),
+                fit.map_or(0, |f| f.resamples)
+            );
+            if let Some(f) = fit {
+                md.push_str(&compare(f, PAPER_BOX, "Φ"));
+            }
+            md.push_str(&two_rolls(members, fit));
+        } else {
+            let fit = fit_of(fits, &series, "c_tot");
+            let fit_t = fit_of(fits, &series, "c_tot_over_t");
+            for (column, label, f, name) in [
+                ("c_tot", "C_tot", fit, format!("{prefix}fig5-c-tot")),
+                ("c_tot_over_t", "C_tot / T", fit_t, format!("{prefix}c-tot-over-t")),
+            ] {
+                let (points, errors) = runs_of(members, column);
+                let mut plot = vec![
+                    Series::new(format!("{label}, each run"), points, Style::Points, BLUE).with_errors(errors),
+                    mean_series("mean over seeds", &means(members, column), BLACK),
+                ];
+                if let Some(f) = f {
+                    let label = format!("{:.5} + {:.5} sqrt(qN - {:.2}) (fit)", f.baseline, f.amplitude, f.onset);
+                    plot.push(Series::new(label, curve(|x| model(f, x), x1), Style::Dashed, RED));
+                }
+                if column == "c_tot" {
+                    let paper = |x: f64| PAPER_CHANNEL.1 * (x - PAPER_CHANNEL.0).max(0.0).sqrt();
+                    plot.push(Series::new("0.0013 sqrt(qN - 18) (paper)", curve(paper, x1), Style::Line, GREY));
+                }
+                xy_plot(dir, &name, &format!("{label} (periodic channel)"), "qN", label, &plot)?;
+                names.push(name.clone());
+                let _ = writeln!(md, "![{label} against qN]({name}.png)\n");
+            }
+            let speed = means(members, "roll_speed");
+            let name = format!("{prefix}roll-speed");
+            let (points, errors) = runs_of(members, "roll_speed");
+            xy_plot(
+                dir,
+                &name,
+                "Travel speed of the rolls (periodic channel)",
+                "qN",
+                "speed / (σ per unit time)",
+                &[
+                    Series::new("each run", points, Style::Points, GREEN).with_errors(errors),
+                    mean_series("mean over seeds", &speed, BLACK),
+                ],
+            )?;
+            names.push(name.clone());
+            let _ = writeln!(md, "| channel | measured | paper |\n|---|---|---|");
+            for (label, f) in [("C_tot", fit), ("C_tot / T", fit_t)] {
+                match f {
+                    Some(f) => {
+                        let paper = if label == "C_tot" { PAPER_CHANNEL } else { (f64::NAN, f64::NAN) };
+                        let show = |v: f64| if v.is_finite() { format!("{v}") } else { "not reported".into() };
+                        let _ = writeln!(
+                            md,
+                            "| onset qN_c of {label} | {} | {} |",
+                            pm(f.onset, f.onset_err),
+                            show(paper.0)
+                        );
+                        let _ = writeln!(
+                            md,
+                            "| amplitude A of {label} | {} | {} |",
+                            pm(f.amplitude, f.amplitude_err),
+                            show(paper.1)
+                        );
+                        let _ = writeln!(
+                            md,
+                            "| baseline b of {label} | {} | none fitted |",
+                            pm(f.baseline, f.baseline_err)
+                        );
+                    }
+                    None => {
+                        let _ = writeln!(md, "| onset of {label} | too few runs to fit | |");
+                    }
+                }
+            }
+            let _ = writeln!(md);
+            let _ = writeln!(
+                md,
+                "Fit: C_tot = b + A sqrt(qN - qN_c) above qN_c and b below, least squares over every run; the baseline b \
+                 is the positive floor that fluctuations give C_tot within a window (MODEL.md), fitted, not assumed. \
+                 Errors from bootstrap resamples over seeds.\n"
+            );
+            if let Some(f) = fit {
+                md.push_str(&compare(f, PAPER_CHANNEL, "C_tot"));
+            }
+            let _ = writeln!(md, "![roll speed]({name}.png)\n");
+            md.push_str(&travel_table(&speed));
+            md.push_str(&space_time_links(members));
+        }
+    }
+    crate::io::output::write_atomic(&dir.join("report.md"), md.as_bytes()).map_err(|e| e.to_string())?;
+    Ok(names)
+}
+
+fn round_2(v: f64) -> f64 {
+    if !(v.is_finite() && v > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(v.log10().floor() - 1.0);
+    (v / p).round() * p
+}
+
+/// A sentence comparing a fitted onset with the paper's.
+fn compare(f: &OnsetFit, paper: (f64, f64), what: &str) -> String {
+    let z_onset = (f.onset - paper.0) / f.onset_err;
+    let z_amp = (f.amplitude - paper.1) / f.amplitude_err;
+    let verdict = |z: f64| if z.abs() <= 2.0 { "agrees with" } else { "disagrees with" };
+    format!(
+        "The fitted onset of {what} {} the paper's qN_c = {} ({:+.1} standard errors); the amplitude {} the paper's {} \
+         ({:+.1} standard errors). The paper's curve is drawn for comparison only; nothing here is tuned to it.\n\n",
+        verdict(z_onset),
+        paper.0,
+        z_onset,
+        verdict(z_amp),
+        paper.1,
+        z_amp
+    )
+}
+
+/// Runs at qN ≥ 34 whose |Φ| is far below the fit: two-roll candidates.
+fn two_rolls(members: &[&RunRow], fit: Option<&OnsetFit>) -> String {
+    let Some(f) = fit else { return String::new() };
+    let weak: Vec<&&RunRow> = members
+        .iter()
+        .filter(|r| r.get("qn") >= 34.0 && r.get("abs_circulation") < 0.5 * model(f, r.get("qn")))
+        .collect();
+    let high = members.iter().filter(|r| r.get("qn") >= 34.0).count();
+    if high == 0 {
+        return String::new();
+    }
+    let mut s = format!(
+        "At qN ≥ 34 (where the paper sees one- and two-roll states coexist), {} of {high} runs have |Φ| below half the \
+         fitted curve: two symmetric rolls, or motion dying in a dense gas, give such values. ",
+        weak.len()
+    );
+    if weak.is_empty() {
+        s.push_str("None here: every run there holds one roll.\n\n");
+    } else {
+        let links: Vec<String> =
+            weak.iter().map(|r| format!("[{}](runs/{}/velocity-density.png)", r.name, r.name)).collect();
+        s.push_str(&format!("Their velocity fields: {}.\n\n", links.join(", ")));
+    }
+    s
+}
+
+fn travel_table(speed: &[(f64, f64, f64)]) -> String {
+    let mut s = String::from(
+        "Roll travel: the phase of the first horizontal Fourier mode of the column-integrated vertical mass flux, \
+         window to window (summary.json `roll_speed`, σ per unit time; + is to the right). Its sign is the roll's \
+         choice, so seeds can cancel in the mean; |mean| well above its error means the pattern travels.\n\n\
+         | qN | roll speed (mean over seeds) |\n|---|---|\n",
+    );
+    for (qn, m, e) in speed {
+        s.push_str(&format!("| {qn} | {} |\n", pm(*m, *e)));
+    }
+    s.push('\n');
+    s
+}
+
+/// Space-time pictures of three runs: the lowest, a middle and the highest qN.
+fn space_time_links(members: &[&RunRow]) -> String {
+    let mut qns: Vec<f64> = members.iter().map(|r| r.get("qn")).collect();
+    qns.sort_by(f64::total_cmp);
+    qns.dedup();
+    if qns.is_empty() {
+        return String::new();
+    }
+    let picks = [qns[0], qns[qns.len() / 2], qns[qns.len() - 1]];
+    let mut s = String::from(
+        "The pattern in space and time (column-integrated vertical mass flux J(x) per window; rolls that travel draw \
+         slanted stripes):\n\n",
+    );
+    let mut seen = Vec::new();
+    for q in picks {
+        if seen.contains(&q) {
+            continue;
+        }
+        seen.push(q);
+        if let Some(r) = members.iter().find(|r| r.get("qn") == q) {
+            s.push_str(&format!("![qN = {q}](runs/{}/space-time.png)\n", r.name));
+        }
+    }
+    s.push('\n');
+    s
+}

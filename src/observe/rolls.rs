@@ -1,0 +1,109 @@
+//! How fast the rolls of a periodic channel travel.
+//!
+//! Per window, the vertical mass flux n·u_y is integrated over each column,
+//! J(x) = Σ_rows n u_y dy, and projected on the first horizontal Fourier
+//! mode, F = Σ_columns J(x) e^{-ikx} dx with k = 2π/W. A pattern
+//! J ∝ cos(k(x - x₀)) gives arg F = -k x₀, so the pattern's position is
+//! x₀ = -arg F / k. The phase steps between successive windows, unwrapped to
+//! (-π, π], give the displacement per window; their mean over the run, with
+//! a block-averaged error, is the travel speed. The column integral uses
+//! every row, so one noisy row cannot fake a motion.
+
+use super::fields::Grid;
+use super::stats::block_mean_error;
+use serde::Serialize;
+use std::f64::consts::PI;
+
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct RollTravel {
+    /// Mean velocity of the pattern along x (σ per unit time; + is to the right).
+    pub speed: f64,
+    pub speed_err: f64,
+    /// Mean |F| / W: the strength of the first mode of J (mass flux × height).
+    pub mode_amplitude: f64,
+}
+
+/// Column-integrated vertical mass flux J(x) of one window, one value per column.
+pub fn column_flux(grid: &Grid, uy: &[f64], density: &[f64]) -> Vec<f64> {
+    let mut j = vec![0.0; grid.nx];
+    for c in 0..grid.cells() {
+        let flux = uy[c] * density[c];
+        if flux.is_finite() {
+            j[c % grid.nx] += flux * grid.dy();
+        }
+    }
+    j
+}
+
+/// The first Fourier mode (re, im) of J over the channel's width.
+fn first_mode(grid: &Grid, j: &[f64]) -> (f64, f64) {
+    let k = 2.0 * PI / grid.width;
+    j.iter().enumerate().fold((0.0, 0.0), |(re, im), (i, &v)| {
+        let x = (i as f64 + 0.5) * grid.dx();
+        (re + v * (k * x).cos() * grid.dx(), im - v * (k * x).sin() * grid.dx())
+    })
+}
+
+/// The travel of the pattern over windows at `times` (window mid-times),
+/// from the per-window `uy` and `density` fields on `grid`.
+pub fn roll_travel(grid: &Grid, times: &[f64], uy: &[Vec<f64>], density: &[Vec<f64>]) -> RollTravel {
+    let k = 2.0 * PI / grid.width;
+    let modes: Vec<(f64, f64)> =
+        uy.iter().zip(density).map(|(u, n)| first_mode(grid, &column_flux(grid, u, n))).collect();
+    let mode_amplitude =
+        modes.iter().map(|(re, im)| re.hypot(*im)).sum::<f64>() / (modes.len().max(1) as f64 * grid.width);
+    let velocities: Vec<f64> = modes
+        .windows(2)
+        .zip(times.windows(2))
+        .map(|(m, t)| {
+            let step = m[1].1.atan2(m[1].0) - m[0].1.atan2(m[0].0);
+            let step = step - 2.0 * PI * (step / (2.0 * PI)).round();
+            -step / k / (t[1] - t[0])
+        })
+        .collect();
+    let (speed, speed_err) = block_mean_error(&velocities);
+    RollTravel { speed, speed_err, mode_amplitude }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid() -> Grid {
+        Grid { nx: 20, ny: 10, width: 100.0, height: 50.0 }
+    }
+
+    /// Windows of a pattern u_y = cos(k(x - x0 - v t)) on uniform density.
+    fn travelling(v: f64, times: &[f64]) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let g = grid();
+        let k = 2.0 * PI / g.width;
+        let uy = times
+            .iter()
+            .map(|t| {
+                (0..g.cells()).map(|c| (k * ((c % g.nx) as f64 + 0.5) * g.dx() - k * (10.0 + v * t)).cos()).collect()
+            })
+            .collect();
+        (uy, vec![vec![0.5; g.cells()]; times.len()])
+    }
+
+    #[test]
+    fn a_travelling_wave_moves_at_its_speed() {
+        let times: Vec<f64> = (0..40).map(|k| 200.0 * k as f64 + 100.0).collect();
+        for v in [0.01, -0.03, 0.0] {
+            let (uy, n) = travelling(v, &times);
+            let r = roll_travel(&grid(), &times, &uy, &n);
+            assert!((r.speed - v).abs() < 1e-12, "{v}: {r:?}");
+            // J = 0.5 · 50 · cos: |F| = 25 · W/2
+            assert!((r.mode_amplitude - 12.5).abs() < 1e-9, "{r:?}");
+        }
+    }
+
+    #[test]
+    fn a_jump_of_more_than_half_a_wavelength_is_read_as_the_short_way_back() {
+        // 0.6 W per window forward is the same picture as 0.4 W backward
+        let times = [0.0, 1.0, 2.0];
+        let (uy, n) = travelling(60.0, &times);
+        let r = roll_travel(&grid(), &times, &uy, &n);
+        assert!((r.speed + 40.0).abs() < 1e-9, "{r:?}");
+    }
+}

@@ -1,0 +1,403 @@
+//! Sweeps: a base config and lists of values, expanded into runs.
+//!
+//! A sweep file (TOML) names a base config, keys fixed for every run
+//! (`[set]`) and keys to vary (`[vary]`, each a list); every combination of
+//! the varied values is one run (the last key varies fastest). The plan is
+//! written into the sweep folder as files any scheduler can use:
+//!
+//! ```text
+//! DIR/sweep.toml            the sweep file as given (or the preset's text)
+//! DIR/plan.json             the runs, their varied values and folders
+//! DIR/manifest.tsv          one line per run: index, name, folder, config
+//! DIR/configs/NAME.toml     the full config of each run
+//! DIR/runs/NAME/            each run's output (summary.json marks it finished)
+//! ```
+//!
+//! Local sweeps, `granconv run --manifest`, Slurm arrays and GNU parallel all
+//! go through the same manifest, so a run is the same run wherever it ran.
+
+pub mod presets;
+pub mod slurm;
+
+use crate::io::config::{Config, ConfigError};
+use crate::io::output::{OutputError, write_atomic};
+use crate::run::RunState;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The sweep file as written by the user.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// Shown in reports and used as the default folder name.
+    pub name: Option<String>,
+    /// A run config file (relative to the sweep file); default: the built-in.
+    pub base: Option<PathBuf>,
+    /// Shorthand for `[vary] "run.seed" = [1, …, seeds]`.
+    pub seeds: Option<u64>,
+    /// Keys set for every run, e.g. `"walls.sides" = "periodic"` or `[set.walls] sides = "periodic"`.
+    #[serde(default)]
+    pub set: toml::Table,
+    /// Keys to vary, each with a list of values.
+    #[serde(default)]
+    pub vary: toml::Table,
+    #[serde(default)]
+    pub analysis: AnalysisConfig,
+}
+
+/// How `granconv collect` fits the onset of convection.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AnalysisConfig {
+    /// Only runs with qN in [fit_min_qn, fit_max_qn] enter the onset fits
+    /// (absent: no limit).
+    pub fit_min_qn: Option<f64>,
+    pub fit_max_qn: Option<f64>,
+    /// Bootstrap resamples for the fit uncertainties.
+    pub bootstrap: u64,
+}
+
+impl AnalysisConfig {
+    /// Whether a run at this qN enters the fits.
+    pub fn in_fit_range(&self, qn: f64) -> bool {
+        self.fit_min_qn.is_none_or(|lo| qn >= lo) && self.fit_max_qn.is_none_or(|hi| qn <= hi)
+    }
+}
+
+impl Default for AnalysisConfig {
+    fn default() -> Self {
+        AnalysisConfig { fit_min_qn: None, fit_max_qn: None, bootstrap: 1000 }
+    }
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct PlannedRun {
+    pub index: usize,
+    pub name: String,
+    /// The varied keys and this run's values, in the sweep's order.
+    pub values: Vec<(String, toml::Value)>,
+    #[serde(skip)]
+    pub config: Config,
+}
+
+/// A sweep expanded into runs.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Plan {
+    pub version: String,
+    pub name: String,
+    /// The dotted keys varied, in the sweep's order.
+    pub vary: Vec<String>,
+    pub analysis: AnalysisConfig,
+    pub runs: Vec<PlannedRun>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    #[error("{origin}: {message}")]
+    File { origin: String, message: String },
+    #[error("run {run}: {source}")]
+    Config { run: String, source: ConfigError },
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    #[error("{0}")]
+    Conflict(String),
+}
+
+impl SweepError {
+    fn file(origin: &str, message: impl Into<String>) -> SweepError {
+        SweepError::File { origin: origin.to_string(), message: message.into() }
+    }
+
+    /// Whether the user's input is at fault (exit 2).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            SweepError::Output(e) => e.is_bad_input(),
+            _ => true,
+        }
+    }
+}
+
+/// Flattens nested tables into dotted keys, keeping the order of the file.
+fn flatten(prefix: &str, table: &toml::Table, out: &mut Vec<(String, toml::Value)>) {
+    for (k, v) in table {
+        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match v {
+            toml::Value::Table(t) => flatten(&key, t, out),
+            v => out.push((key, v.clone())),
+        }
+    }
+}
+
+/// A value as it appears in a run's folder name.
+fn name_part(v: &toml::Value) -> String {
+    let text = match v {
+        toml::Value::String(s) => s.clone(),
+        v => v.to_string(),
+    };
+    text.chars().filter(|c| c.is_ascii_alphanumeric() || matches!(c, '.' | '-' | '_')).collect()
+}
+
+fn override_of(key: &str, v: &toml::Value) -> String {
+    format!("{key}={v}")
+}
+
+impl Plan {
+    /// Reads a sweep file and expands it; `overrides` (`--set`) apply to every run.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<(Plan, String), SweepError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SweepError::file(&origin, format!("cannot read the sweep file: {e}")))?;
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "sweep".into());
+        let plan = Plan::from_toml(&text, &origin, &stem, path.parent().unwrap_or(Path::new(".")), overrides)?;
+        Ok((plan, text))
+    }
+
+    /// Expands sweep-file text; `dir` resolves a relative `base`.
+    pub fn from_toml(
+        text: &str,
+        origin: &str,
+        default_name: &str,
+        dir: &Path,
+        overrides: &[String],
+    ) -> Result<Plan, SweepError> {
+        let de = toml::Deserializer::parse(text).map_err(|e| SweepError::file(origin, first_line(&e.to_string())))?;
+        let file: SweepFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let key = e.path().to_string();
+            SweepError::file(origin, format!("`{key}`: {}", first_line(&e.into_inner().to_string())))
+        })?;
+        let (base_text, base_name) = match &file.base {
+            None => (String::new(), String::new()),
+            Some(b) => {
+                let p = if b.is_absolute() { b.clone() } else { dir.join(b) };
+                let t = std::fs::read_to_string(&p)
+                    .map_err(|e| SweepError::file(origin, format!("`base`: cannot read {}: {e}", p.display())))?;
+                (t, p.display().to_string())
+            }
+        };
+        let mut fixed = Vec::new();
+        flatten("", &file.set, &mut fixed);
+        let mut vary = Vec::new();
+        flatten("", &file.vary, &mut vary);
+        let mut axes: Vec<(String, Vec<toml::Value>)> = Vec::new();
+        for (key, v) in vary {
+            match v {
+                toml::Value::Array(values) if !values.is_empty() => axes.push((key, values)),
+                _ => {
+                    return Err(SweepError::file(origin, format!("`vary.{key}`: expected a non-empty list of values")));
+                }
+            }
+        }
+        if let Some(seeds) = file.seeds {
+            if axes.iter().any(|(k, _)| k == "run.seed") {
+                return Err(SweepError::file(origin, "`seeds`: give either `seeds` or `vary.\"run.seed\"`, not both"));
+            }
+            if seeds == 0 {
+                return Err(SweepError::file(origin, "`seeds`: must be at least 1"));
+            }
+            axes.push(("run.seed".into(), (1..=seeds as i64).map(toml::Value::Integer).collect()));
+        }
+        for o in overrides {
+            let key = o.split('=').next().unwrap_or("").trim();
+            if axes.iter().any(|(k, _)| k == key) {
+                return Err(SweepError::file(&format!("--set {o}"), format!("`{key}` is varied by the sweep")));
+            }
+        }
+        let a = &file.analysis;
+        let (lo, hi) = (a.fit_min_qn.unwrap_or(f64::NEG_INFINITY), a.fit_max_qn.unwrap_or(f64::INFINITY));
+        if lo.is_nan() || hi.is_nan() || lo >= hi {
+            return Err(SweepError::file(origin, "`analysis`: fit_min_qn must be below fit_max_qn"));
+        }
+        if a.bootstrap < 10 {
+            return Err(SweepError::file(origin, "`analysis.bootstrap`: use at least 10 resamples"));
+        }
+        let combos: usize = axes.iter().map(|(_, v)| v.len()).product();
+        if combos > 100_000 {
+            return Err(SweepError::file(origin, format!("{combos} runs: more than 100,000 combinations")));
+        }
+        let width = combos.saturating_sub(1).to_string().len().max(4);
+        let mut runs = Vec::with_capacity(combos);
+        for index in 0..combos {
+            // mixed-radix digits of the index, the last axis fastest
+            let mut rest = index;
+            let mut values = vec![(String::new(), toml::Value::Boolean(false)); axes.len()];
+            for (a, (key, list)) in axes.iter().enumerate().rev() {
+                values[a] = (key.clone(), list[rest % list.len()].clone());
+                rest /= list.len();
+            }
+            let parts: Vec<String> =
+                values.iter().map(|(k, v)| format!("{}{}", k.rsplit('.').next().unwrap_or(k), name_part(v))).collect();
+            let name = if parts.is_empty() {
+                format!("{index:0width$}")
+            } else {
+                format!("{index:0width$}-{}", parts.join("-"))
+            };
+            let mut sets: Vec<String> = fixed.iter().map(|(k, v)| override_of(k, v)).collect();
+            sets.extend(overrides.iter().cloned());
+            sets.extend(values.iter().map(|(k, v)| override_of(k, v)));
+            let config = Config::from_toml(&base_text, &base_name, &sets)
+                .map_err(|source| SweepError::Config { run: name.clone(), source })?;
+            runs.push(PlannedRun { index, name, values, config });
+        }
+        Ok(Plan {
+            version: env!("CARGO_PKG_VERSION").into(),
+            name: file.name.clone().unwrap_or_else(|| default_name.to_string()),
+            vary: axes.into_iter().map(|(k, _)| k).collect(),
+            analysis: file.analysis,
+            runs,
+        })
+    }
+
+    /// The manifest: a comment header, then `index<TAB>name<TAB>run folder<TAB>config`,
+    /// paths relative to the manifest's folder.
+    pub fn manifest(&self) -> String {
+        let mut s = format!(
+            "# granconv {} sweep `{}`: {} runs. Columns: index, name, run folder, config (relative to this file).\n\
+             # One run: granconv run --manifest manifest.tsv --index INDEX\n",
+            self.version,
+            self.name,
+            self.runs.len()
+        );
+        for r in &self.runs {
+            s.push_str(&format!("{}\t{}\truns/{}\tconfigs/{}.toml\n", r.index, r.name, r.name, r.name));
+        }
+        s
+    }
+
+    /// Writes the plan into `dir`, or checks that `dir` already holds this
+    /// very plan (a sweep started again). With `force`, a folder holding
+    /// another sweep is emptied first.
+    pub fn write(&self, dir: &Path, sweep_text: &str, force: bool) -> Result<(), SweepError> {
+        let manifest = self.manifest();
+        if dir.join("manifest.tsv").exists() {
+            if let Some(why) = self.differs_from(dir, &manifest) {
+                if !force {
+                    return Err(SweepError::Conflict(format!(
+                        "{} holds another sweep ({why}): choose another --out, or add --force to start it anew",
+                        dir.display()
+                    )));
+                }
+                for sub in ["runs", "configs"] {
+                    let _ = std::fs::remove_dir_all(dir.join(sub));
+                }
+            }
+        } else {
+            crate::io::output::prepare_dir(dir, force)?;
+        }
+        std::fs::create_dir_all(dir.join("configs"))
+            .map_err(|source| OutputError::Create { path: dir.join("configs"), source })?;
+        std::fs::create_dir_all(dir.join("runs"))
+            .map_err(|source| OutputError::Create { path: dir.join("runs"), source })?;
+        for r in &self.runs {
+            let path = dir.join("configs").join(format!("{}.toml", r.name));
+            write_atomic(&path, r.config.to_toml().as_bytes())?;
+        }
+        let json = serde_json::to_string_pretty(self).expect("a plan serializes");
+        write_atomic(&dir.join("plan.json"), json.as_bytes())?;
+        write_atomic(&dir.join("sweep.toml"), sweep_text.as_bytes())?;
+        // the manifest last: its presence says the plan is complete
+        write_atomic(&dir.join("manifest.tsv"), manifest.as_bytes())?;
+        Ok(())
+    }
+
+    /// Why the plan already in `dir` is not this one, if it is not.
+    fn differs_from(&self, dir: &Path, manifest: &str) -> Option<String> {
+        let old = std::fs::read_to_string(dir.join("manifest.tsv")).unwrap_or_default();
+        let body = |m: &str| m.lines().filter(|l| !l.starts_with('#')).map(str::to_string).collect::<Vec<_>>();
+        if body(&old) != body(manifest) {
+            return Some("its runs have other names".into());
+        }
+        for r in &self.runs {
+            let path = dir.join("configs").join(format!("{}.toml", r.name));
+            if std::fs::read_to_string(&path).ok().as_deref() != Some(r.config.to_toml().as_str()) {
+                return Some(format!("run {} has another config", r.name));
+            }
+        }
+        None
+    }
+
+    /// Reads the plan a sweep folder holds, with every run's config.
+    pub fn read(dir: &Path) -> Result<Plan, String> {
+        let path = dir.join("plan.json");
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("{} is not a sweep folder (cannot read plan.json: {e})", dir.display()))?;
+        let mut plan: Plan =
+            serde_json::from_str(&text).map_err(|e| format!("{}: not a granconv plan: {e}", path.display()))?;
+        for r in &mut plan.runs {
+            let p = dir.join("configs").join(format!("{}.toml", r.name));
+            r.config = Config::load(Some(&p), &[]).map_err(|e| e.to_string())?;
+        }
+        Ok(plan)
+    }
+}
+
+fn first_line(s: &str) -> String {
+    s.lines().next().unwrap_or("").trim().to_string()
+}
+
+/// One line of a manifest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ManifestEntry {
+    pub index: usize,
+    pub name: String,
+    pub out: PathBuf,
+    pub config: PathBuf,
+}
+
+/// Reads line `index` of a manifest; paths come back resolved against the
+/// manifest's folder.
+pub fn manifest_entry(path: &Path, index: usize) -> Result<ManifestEntry, String> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("cannot read the manifest {}: {e}", path.display()))?;
+    let base = path.parent().unwrap_or(Path::new("."));
+    let lines: Vec<&str> = text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).collect();
+    let Some(line) = lines.get(index) else {
+        return Err(format!(
+            "--index {index} is out of range: the manifest {} has {} runs (indices 0 to {})",
+            path.display(),
+            lines.len(),
+            lines.len().saturating_sub(1)
+        ));
+    };
+    let fields: Vec<&str> = line.split('\t').collect();
+    let bad = || {
+        format!("{} line {}: expected index, name, run folder and config separated by tabs", path.display(), index + 1)
+    };
+    let [i, name, out, config] = fields[..] else { return Err(bad()) };
+    if i.parse::<usize>().ok() != Some(index) {
+        return Err(format!("{}: line for index {index} says index {i}", path.display()));
+    }
+    Ok(ManifestEntry { index, name: name.to_string(), out: base.join(out), config: base.join(config) })
+}
+
+/// What a run folder of a sweep holds.
+pub enum Slot {
+    /// summary.json is there, for this config.
+    Finished,
+    /// An interrupted run of this config, with its checkpoint.
+    Resume(Box<RunState>),
+    /// Nothing usable: start from scratch.
+    Fresh,
+}
+
+/// Looks at a run folder. A folder left half-written (no summary.json and no
+/// usable checkpoint, or a config that is not this one) is cleared so the run
+/// starts from scratch.
+pub fn inspect(dir: &Path, config: &Config) -> Slot {
+    if !dir.exists() {
+        return Slot::Fresh;
+    }
+    let same_config =
+        std::fs::read_to_string(dir.join("config.toml")).ok().as_deref() == Some(config.to_toml().as_str());
+    if same_config && dir.join("summary.json").is_file() {
+        return Slot::Finished;
+    }
+    if same_config
+        && let Ok(state) = crate::io::checkpoint::read(&dir.join(crate::cli::CHECKPOINT))
+        && state.config == *config
+    {
+        return Slot::Resume(Box::new(state));
+    }
+    let _ = std::fs::remove_dir_all(dir);
+    Slot::Fresh
+}
