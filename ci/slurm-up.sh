@@ -19,6 +19,10 @@ fi
 chown munge:munge /etc/munge/munge.key
 chmod 0400 /etc/munge/munge.key
 pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged
+for _ in $(seq 1 50); do
+    [ -S /run/munge/munge.socket.2 ] && break
+    sleep 0.2
+done
 munge -n | unmunge >/dev/null
 
 # slurm: one node at 127.0.0.1 with this machine's CPUs

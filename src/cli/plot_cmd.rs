@@ -1,18 +1,47 @@
 //! `granconv plot DIR`: redraws a finished run's pictures from its files
-//! (summary.json and fields.npz), e.g. after changing the plotting code.
+//! (summary.json and fields.npz), or a sweep folder's figures and report
+//! from its runs, e.g. after changing the plotting code.
 
 use super::CliError;
 use clap::Args;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
 pub struct PlotArgs {
-    /// A run's output folder.
+    /// A run's output folder, or a sweep folder (holds plan.json).
     pub dir: PathBuf,
+    /// For a sweep folder: redraw every finished run's pictures too.
+    #[arg(long)]
+    pub runs: bool,
 }
 
 pub fn run(args: PlotArgs) -> Result<(), CliError> {
-    let dir = &args.dir;
+    if args.dir.join("plan.json").exists() {
+        let collected = crate::analysis::collect(&args.dir).map_err(CliError::Input)?;
+        if collected.rows.is_empty() {
+            return Err(CliError::Failure(format!("no run in {} has finished yet", args.dir.display())));
+        }
+        if args.runs {
+            for r in &collected.rows {
+                run_pictures(&args.dir.join("runs").join(&r.name))?;
+            }
+        }
+        let fits = collected.fits();
+        let names = crate::analysis::report::write(&args.dir, &collected, &fits)
+            .map_err(|e| CliError::Failure(format!("cannot draw: {e}")))?;
+        for name in names {
+            println!("{}", args.dir.join(format!("{name}.png")).display());
+        }
+        return Ok(());
+    }
+    for name in run_pictures(&args.dir)? {
+        println!("{}", args.dir.join(format!("{name}.png")).display());
+    }
+    Ok(())
+}
+
+/// Redraws one run's pictures; returns their names.
+fn run_pictures(dir: &Path) -> Result<Vec<String>, CliError> {
     let summary_path = dir.join("summary.json");
     let text = std::fs::read_to_string(&summary_path).map_err(|e| {
         CliError::Input(format!("{} is not a finished run ({}: {e})", dir.display(), summary_path.display()))
@@ -35,8 +64,5 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
         &format!("qN = {qn}"),
     )
     .map_err(|e| CliError::Failure(format!("cannot draw the pictures: {e}")))?;
-    for name in written {
-        println!("{}", dir.join(format!("{name}.png")).display());
-    }
-    Ok(())
+    Ok(written)
 }

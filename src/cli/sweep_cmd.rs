@@ -155,17 +155,19 @@ fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> 
             slot => todo.push((r, slot)),
         }
     }
+    let resuming = todo.iter().filter(|(_, slot)| matches!(slot, Slot::Resume(_))).count();
     let jobs = args.jobs.unwrap_or_else(default_jobs).min(todo.len().max(1));
     let cycles = |r: &crate::sweep::PlannedRun| (r.config.run.warmup_cycles + r.config.run.cycles) as f64;
     let total: f64 = todo.iter().map(|(r, _)| cycles(r)).sum();
     if !args.quiet {
         eprintln!(
-            "granconv {}: sweep `{}`, {} runs in {} ({} finished already), {} at once",
+            "granconv {}: sweep `{}`, {} runs in {} ({} finished already, {} to continue from checkpoints), {} at once",
             env!("CARGO_PKG_VERSION"),
             plan.name,
             plan.runs.len(),
             dir.display(),
             finished,
+            resuming,
             jobs
         );
     }
