@@ -401,3 +401,78 @@ pub fn inspect(dir: &Path, config: &Config) -> Slot {
     let _ = std::fs::remove_dir_all(dir);
     Slot::Fresh
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(text: &str) -> Plan {
+        Plan::from_toml(text, "test.toml", "test", Path::new("."), &[]).unwrap()
+    }
+
+    #[test]
+    fn the_cartesian_product_runs_the_last_key_fastest() {
+        let p = plan(
+            "[vary]\n\"collisions.qn\" = [2, 4.5]\nwalls.sides = [\"elastic\", \"periodic\"]\n\"run.seed\" = [7, 8, 9]\n",
+        );
+        assert_eq!(p.vary, ["collisions.qn", "walls.sides", "run.seed"]);
+        assert_eq!(p.runs.len(), 12);
+        assert_eq!(p.runs[0].name, "0000-qn2-sideselastic-seed7");
+        assert_eq!(p.runs[5].name, "0005-qn2-sidesperiodic-seed9");
+        assert_eq!(p.runs[11].name, "0011-qn4.5-sidesperiodic-seed9");
+        for (k, r) in p.runs.iter().enumerate() {
+            assert_eq!(r.index, k);
+            assert_eq!(r.config.run.seed, [7, 8, 9][k % 3]);
+            assert_eq!(r.config.collisions.qn, Some([2.0, 4.5][k / 6]));
+        }
+        // every combination exactly once
+        let mut combos: Vec<String> = p.runs.iter().map(|r| format!("{:?}", r.values)).collect();
+        combos.sort();
+        combos.dedup();
+        assert_eq!(combos.len(), 12);
+    }
+
+    #[test]
+    fn seeds_set_keys_and_overrides_reach_every_run() {
+        let text = "seeds = 3\n[set]\nsystem.n = 300\n\"run.cycles\" = 7\n[vary]\n\"collisions.qn\" = [1, 2]\n";
+        let p = Plan::from_toml(text, "t", "t", Path::new("."), &["run.warmup_cycles=3".into()]).unwrap();
+        assert_eq!(p.runs.len(), 6);
+        assert_eq!(p.vary, ["collisions.qn", "run.seed"]);
+        for r in &p.runs {
+            assert_eq!((r.config.system.n, r.config.run.cycles, r.config.run.warmup_cycles), (300, 7, 3));
+        }
+        assert_eq!(p.runs.iter().map(|r| r.config.run.seed).collect::<Vec<_>>(), [1, 2, 3, 1, 2, 3]);
+        // no vary at all: one run
+        assert_eq!(plan("").runs.len(), 1);
+        assert_eq!(plan("").runs[0].name, "0000");
+    }
+
+    #[test]
+    fn a_base_config_is_read_relative_to_the_sweep_file() {
+        let tmp = tempfile::tempdir().unwrap();
+        std::fs::write(tmp.path().join("base.toml"), "[system]\nn = 400\n[walls]\nsides = \"periodic\"\n").unwrap();
+        let sweep = tmp.path().join("s.toml");
+        std::fs::write(&sweep, "base = \"base.toml\"\n[vary]\n\"collisions.qn\" = [3]\n").unwrap();
+        let (p, _) = Plan::load(&sweep, &[]).unwrap();
+        assert_eq!(p.name, "s");
+        assert_eq!(p.runs[0].config.system.n, 400);
+        assert_eq!(p.runs[0].config.walls.sides, crate::boundary::SideWalls::Periodic);
+    }
+
+    #[test]
+    fn the_manifest_reads_back_line_by_line() {
+        let tmp = tempfile::tempdir().unwrap();
+        let p = plan("[vary]\n\"collisions.qn\" = [1, 2, 3]\n");
+        p.write(tmp.path(), "", false).unwrap();
+        let m = tmp.path().join("manifest.tsv");
+        let e = manifest_entry(&m, 2).unwrap();
+        assert_eq!(e.name, "0002-qn3");
+        assert_eq!(e.out, tmp.path().join("runs/0002-qn3"));
+        assert_eq!(Config::load(Some(&e.config), &[]).unwrap(), p.runs[2].config);
+        assert!(manifest_entry(&m, 3).unwrap_err().contains("out of range"));
+        // the plan reads back with every config
+        let back = Plan::read(tmp.path()).unwrap();
+        assert_eq!(back.runs[1].config, p.runs[1].config);
+        assert_eq!(back.runs[1].values, p.runs[1].values);
+    }
+}
