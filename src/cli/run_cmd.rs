@@ -341,6 +341,9 @@ fn print_summary(s: &Summary, out: &Path, plots: bool) {
         pm(m.c_tot, m.c_tot_err),
         pm(m.c_tot_over_t, m.c_tot_over_t_err)
     );
+    if let (Some(v), Some(e), Some(a)) = (m.roll_speed, m.roll_speed_err, m.roll_mode_amplitude) {
+        let _ = writeln!(o, "roll travel speed  {}   (first-mode amplitude of the column flux {a:.5})", pm(v, e));
+    }
     let _ = writeln!(o, "mean temperature   {:.5} over {} windows, {} samples", s.temperature, m.windows, m.samples);
     let _ = writeln!(
         o,
