@@ -31,7 +31,7 @@ run.cycles = 6
 run.checkpoint_every = 1
 measure.grid = [6, 6]
 measure.circulation_grid = [6, 6]
-measure.correlation_grid = [6, 6]
+measure.correlation_grid = [3, 3]
 [vary]
 "collisions.qn" = [0, 10]
 "#;
@@ -106,12 +106,35 @@ fn a_sweep_runs_every_combination_and_collects_them() {
     let stderr: f64 = rows[1][at("c_tot_stderr")].parse().unwrap();
     assert!((mean - (c_tot[2] + c_tot[3]) / 2.0).abs() < 1e-15);
     assert!((stderr - (c_tot[2] - c_tot[3]).abs() / 2.0).abs() < 1e-15);
+    // C_tot recomputed from the stored windows is the run's own C_tot
+    for name in NAMES {
+        let dir = out.join("runs").join(name);
+        let s = summary_without_timings(&dir);
+        let (w, h) = (s["width"].as_f64().unwrap(), s["height"].as_f64().unwrap());
+        let stored = granconv::io::npz::read_fields(&dir.join("fields.npz"), w, h).unwrap();
+        let merged = |k| {
+            granconv::analysis::windows::c_tot_merged(
+                [6, 6],
+                [3, 3],
+                true,
+                &stored.window_ux,
+                &stored.window_uy,
+                &stored.window_density,
+                k,
+            )
+            .unwrap()
+        };
+        let own = s["c_tot"].as_f64().unwrap();
+        assert!((merged(1) - own).abs() <= 1e-12 * own.abs().max(1e-6), "{name}: {} vs {own}", merged(1));
+        assert!(merged(3).is_finite());
+    }
     // fits, figures, report
     let fits: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("fits.json")).unwrap()).unwrap();
     let observables: Vec<&str> = fits.as_array().unwrap().iter().map(|f| f["observable"].as_str().unwrap()).collect();
     assert_eq!(observables, ["c_tot", "c_tot_over_t"]);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("C_tot against the averaging window"), "{report}");
     for figure in ["fig2-delta-heat-flux", "fig5-c-tot", "c-tot-over-t", "roll-speed"] {
         assert!(report.contains(&format!("{figure}.png")), "{figure} in the report");
         let png = std::fs::read(out.join(format!("{figure}.png"))).unwrap();

@@ -14,6 +14,7 @@
 
 pub mod fit;
 pub mod report;
+pub mod windows;
 
 use crate::boundary::SideWalls;
 use crate::sweep::Plan;

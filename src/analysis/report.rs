@@ -246,6 +246,7 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
             if let Some(f) = fit {
                 md.push_str(&compare(f, PAPER_CHANNEL, "C_tot"));
             }
+            md.push_str(&window_table(dir, c, members));
             let _ = writeln!(md, "![roll speed]({name}.png)\n");
             md.push_str(&travel_table(&speed));
             md.push_str(&space_time_links(members));
@@ -303,6 +304,67 @@ fn two_rolls(members: &[&RunRow], fit: Option<&OnsetFit>) -> String {
             weak.iter().map(|r| format!("[{}](runs/{}/velocity-density.png)", r.name, r.name)).collect();
         s.push_str(&format!("Their velocity fields: {}.\n\n", links.join(", ")));
     }
+    s
+}
+
+/// C_tot for windows 1, 2, 4 and 8 times the run's, from each run's fields.npz.
+fn window_table(dir: &Path, c: &Collected, members: &[&RunRow]) -> String {
+    const LENGTHS: [usize; 4] = [1, 2, 4, 8];
+    let mut by_qn: Vec<(f64, Vec<Vec<f64>>)> = Vec::new();
+    let mut window_cycles = 1;
+    for r in members {
+        let Some(planned) = c.plan.runs.iter().find(|p| p.index == r.index) else { continue };
+        let m = &planned.config.measure;
+        window_cycles = m.window_cycles;
+        let main = crate::io::config::MeasureConfig::grid_cells(m.grid);
+        let corr = crate::io::config::MeasureConfig::grid_cells(m.correlation_grid);
+        let path = dir.join("runs").join(&r.name).join("fields.npz");
+        let Ok(stored) = crate::io::npz::read_fields(&path, r.get("width"), r.get("height")) else { continue };
+        let values: Vec<f64> = LENGTHS
+            .iter()
+            .map(|&k| {
+                super::windows::c_tot_merged(
+                    main,
+                    corr,
+                    r.periodic,
+                    &stored.window_ux,
+                    &stored.window_uy,
+                    &stored.window_density,
+                    k,
+                )
+                .unwrap_or(f64::NAN)
+            })
+            .collect();
+        let qn = r.get("qn");
+        match by_qn.iter_mut().find(|(q, _)| *q == qn) {
+            Some((_, v)) => v.push(values),
+            None => by_qn.push((qn, vec![values])),
+        }
+    }
+    if by_qn.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "C_tot against the averaging window (windows of fields.npz merged, mass-weighted, on the correlation grid; \
+         mean over seeds). A floor from fluctuations shrinks as the window grows; a pattern that outlives the \
+         window keeps its C_tot:\n\n| qN |",
+    );
+    for k in LENGTHS {
+        s.push_str(&format!(" {} cycles |", k as i64 * window_cycles));
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---|".repeat(LENGTHS.len()));
+    s.push('\n');
+    for (qn, runs) in &by_qn {
+        s.push_str(&format!("| {qn} |"));
+        for k in 0..LENGTHS.len() {
+            let v: Vec<f64> = runs.iter().map(|r| r[k]).filter(|v| v.is_finite()).collect();
+            let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
+            s.push_str(&format!(" {mean:.5} |"));
+        }
+        s.push('\n');
+    }
+    s.push('\n');
     s
 }
 
