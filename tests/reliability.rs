@@ -2,13 +2,12 @@
 //! kill -9, damaged checkpoints, the inelastic-collapse guard and the TC
 //! model, hostile inputs.
 
+mod common;
+use common::*;
+
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
-
-fn granconv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
-}
 
 /// A run long enough to be interrupted (~2 s), with a checkpoint every cycle.
 const RUN: [&str; 16] = [
@@ -29,15 +28,6 @@ const RUN: [&str; 16] = [
     "--no-plots",
     "-q",
 ];
-
-fn summary_without_timings(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).expect("finished run");
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    for key in ["cpu_seconds", "wall_seconds", "collisions_per_second"] {
-        v.as_object_mut().unwrap().remove(key);
-    }
-    v
-}
 
 fn straight_run(dir: &Path) {
     let mut args = vec!["run", "--out", dir.to_str().unwrap()];

@@ -2,22 +2,11 @@
 //! running cluster (`sbatch` on PATH); `.ci/run` starts a one-node cluster on
 //! loopback (ci/slurm-up.sh) and runs this with `--ignored`.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+use common::*;
+
+use std::process::Command;
 use std::time::{Duration, Instant};
-
-fn granconv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "stdout: {}\nstderr: {}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
 
 const TINY: &str = r#"
 name = "slurm-tiny"
@@ -33,15 +22,6 @@ measure.correlation_grid = [6, 6]
 [vary]
 "collisions.qn" = [0, 10]
 "#;
-
-fn summary_without_timings(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).expect("finished run");
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    for key in ["cpu_seconds", "wall_seconds", "collisions_per_second"] {
-        v.as_object_mut().unwrap().remove(key);
-    }
-    v
-}
 
 #[test]
 #[ignore = "needs a Slurm cluster: .ci/run starts one (ci/slurm-up.sh)"]

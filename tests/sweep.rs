@@ -1,22 +1,11 @@
 //! Sweeps: expansion, local parallel runs, resume after a half-written run,
 //! the manifest and the Slurm script, collect, and bad sweep input.
 
+mod common;
+use common::*;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn granconv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
-}
-
-fn ok(out: &Output) {
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "stdout: {}\nstderr: {}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+use std::process::Command;
 
 /// A sweep of 2 qN × 2 seeds of a small channel, a fraction of a second a run.
 const TINY: &str = r#"
@@ -40,15 +29,6 @@ fn write_sweep(dir: &Path, text: &str) -> PathBuf {
     let path = dir.join("sweep.toml");
     std::fs::write(&path, text).unwrap();
     path
-}
-
-fn summary_without_timings(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(dir.join("summary.json")).expect("finished run");
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    for key in ["cpu_seconds", "wall_seconds", "collisions_per_second"] {
-        v.as_object_mut().unwrap().remove(key);
-    }
-    v
 }
 
 const NAMES: [&str; 4] = ["0000-qn0-seed1", "0001-qn0-seed2", "0002-qn10-seed1", "0003-qn10-seed2"];

@@ -212,16 +212,7 @@ impl Collected {
                 &[("circulation", f64::abs, false)]
             };
             for &(observable, transform, baseline) in observables {
-                let fitted: Vec<&RunRow> = members.iter().copied().filter(|r| a.in_fit_range(r.get("qn"))).collect();
-                let mut by_qn: Vec<Group> = Vec::new();
-                for r in &fitted {
-                    let (x, v, e) = (r.get("qn"), r.get(observable), r.get(&format!("{observable}_err")));
-                    match by_qn.iter_mut().find(|g| g.x == x) {
-                        Some(g) => g.runs.push((v, e)),
-                        None => by_qn.push(Group { x, runs: vec![(v, e)] }),
-                    }
-                }
-                let fit = fit::fit_with_bootstrap(&by_qn, transform, baseline, a.bootstrap as usize, 20001);
+                let fit = fit_runs(&members, observable, transform, baseline, |qn| a.in_fit_range(qn), a.bootstrap);
                 out.push(SeriesFit {
                     series: key.iter().map(|(k, v)| (k.clone(), value_text(v))).collect(),
                     observable: observable.to_string(),
@@ -239,8 +230,29 @@ impl Collected {
     }
 }
 
-fn identity(v: f64) -> f64 {
+pub fn identity(v: f64) -> f64 {
     v
+}
+
+/// Fits the onset of `observable` (after `transform`) to the runs whose qN
+/// passes `in_range`, with `bootstrap` resamples over seeds.
+pub fn fit_runs(
+    members: &[&RunRow],
+    observable: &str,
+    transform: fn(f64) -> f64,
+    baseline: bool,
+    in_range: impl Fn(f64) -> bool,
+    bootstrap: u64,
+) -> Option<OnsetFit> {
+    let mut by_qn: Vec<Group> = Vec::new();
+    for r in members.iter().filter(|r| in_range(r.get("qn"))) {
+        let (x, v, e) = (r.get("qn"), r.get(observable), r.get(&format!("{observable}_err")));
+        match by_qn.iter_mut().find(|g| g.x == x) {
+            Some(g) => g.runs.push((v, e)),
+            None => by_qn.push(Group { x, runs: vec![(v, e)] }),
+        }
+    }
+    fit::fit_with_bootstrap(&by_qn, transform, baseline, bootstrap as usize, 20001)
 }
 
 /// One fitted observable of one series.

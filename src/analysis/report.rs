@@ -167,7 +167,8 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
             if let Some(f) = fit {
                 md.push_str(&compare(f, PAPER_BOX, "Φ"));
             }
-            md.push_str(&two_rolls(members, fit));
+            md.push_str(&range_table(members, "circulation", f64::abs, false, c.plan.analysis.bootstrap));
+            md.push_str(&two_rolls(dir, members, fit));
         } else {
             let fit = fit_of(fits, &series, "c_tot");
             let fit_t = fit_of(fits, &series, "c_tot_over_t");
@@ -246,6 +247,8 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
             if let Some(f) = fit {
                 md.push_str(&compare(f, PAPER_CHANNEL, "C_tot"));
             }
+            md.push_str(&range_table(members, "c_tot", super::identity, true, c.plan.analysis.bootstrap));
+            md.push_str(&range_table(members, "c_tot_over_t", super::identity, true, c.plan.analysis.bootstrap));
             md.push_str(&window_table(dir, c, members));
             let _ = writeln!(md, "![roll speed]({name}.png)\n");
             md.push_str(&travel_table(&speed));
@@ -268,7 +271,15 @@ fn round_2(v: f64) -> f64 {
 fn compare(f: &OnsetFit, paper: (f64, f64), what: &str) -> String {
     let z_onset = (f.onset - paper.0) / f.onset_err;
     let z_amp = (f.amplitude - paper.1) / f.amplitude_err;
-    let verdict = |z: f64| if z.abs() <= 2.0 { "agrees with" } else { "disagrees with" };
+    let verdict = |z: f64| {
+        if !z.is_finite() {
+            "cannot be weighed (no error) against"
+        } else if z.abs() <= 2.0 {
+            "agrees with"
+        } else {
+            "disagrees with"
+        }
+    };
     format!(
         "The fitted onset of {what} {} the paper's qN_c = {} ({:+.1} standard errors); the amplitude {} the paper's {} \
          ({:+.1} standard errors). The paper's curve is drawn for comparison only; nothing here is tuned to it.\n\n",
@@ -281,8 +292,51 @@ fn compare(f: &OnsetFit, paper: (f64, f64), what: &str) -> String {
     )
 }
 
+/// The onset fitted to runs up to several largest qN: how much the result
+/// depends on the range a single square-root law is asked to cover.
+fn range_table(
+    members: &[&RunRow],
+    observable: &str,
+    transform: fn(f64) -> f64,
+    baseline: bool,
+    bootstrap: u64,
+) -> String {
+    let mut qns: Vec<f64> = members.iter().map(|r| r.get("qn")).collect();
+    qns.sort_by(f64::total_cmp);
+    qns.dedup();
+    let mut s = format!(
+        "How the fit of `{observable}` depends on its range (runs with qN up to the value given):\n\n\
+         | fitted up to qN | qN_c | A | baseline |\n|---|---|---|---|\n"
+    );
+    // at least four qN values above the lowest, so the onset and amplitude are both determined
+    let mut onsets = Vec::new();
+    for &top in qns.iter().skip(4) {
+        if let Some(f) = super::fit_runs(members, observable, transform, baseline, |q| q <= top, bootstrap) {
+            onsets.push((f.onset, f.onset_err));
+            s.push_str(&format!(
+                "| {top} | {} | {} | {} |\n",
+                pm(f.onset, f.onset_err),
+                pm(f.amplitude, f.amplitude_err),
+                if baseline { pm(f.baseline, f.baseline_err) } else { "0 (none)".into() }
+            ));
+        }
+    }
+    let lo = onsets.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
+    let hi = onsets.iter().map(|o| o.0).fold(f64::NEG_INFINITY, f64::max);
+    let typical = onsets.iter().map(|o| o.1).fold(0.0, f64::max);
+    if hi - lo > 2.0 * typical {
+        s.push_str(&format!(
+            "\nThe onset moves from {lo:.2} to {hi:.2} with the range: the square-root law is a law near onset, and \
+             this spread, a systematic error of the model, is larger than the bootstrap errors (which count only the \
+             scatter of the seeds).\n"
+        ));
+    }
+    s.push('\n');
+    s
+}
+
 /// Runs at qN ≥ 34 whose |Φ| is far below the fit: two-roll candidates.
-fn two_rolls(members: &[&RunRow], fit: Option<&OnsetFit>) -> String {
+fn two_rolls(dir: &Path, members: &[&RunRow], fit: Option<&OnsetFit>) -> String {
     let Some(f) = fit else { return String::new() };
     let weak: Vec<&&RunRow> = members
         .iter()
@@ -300,8 +354,17 @@ fn two_rolls(members: &[&RunRow], fit: Option<&OnsetFit>) -> String {
     if weak.is_empty() {
         s.push_str("None here: every run there holds one roll.\n\n");
     } else {
-        let links: Vec<String> =
-            weak.iter().map(|r| format!("[{}](runs/{}/velocity-density.png)", r.name, r.name)).collect();
+        let links: Vec<String> = weak
+            .iter()
+            .map(|r| {
+                let path = dir.join("runs").join(&r.name).join("fields.npz");
+                let shape = match crate::io::npz::read_fields(&path, r.get("width"), r.get("height")) {
+                    Ok(stored) => roll_shape(&stored.field),
+                    Err(_) => "fields not readable",
+                };
+                format!("[{}](runs/{}/velocity-density.png) ({shape})", r.name, r.name)
+            })
+            .collect();
         s.push_str(&format!("Their velocity fields: {}.\n\n", links.join(", ")));
     }
     s
@@ -366,6 +429,30 @@ fn window_table(dir: &Path, c: &Collected, members: &[&RunRow]) -> String {
     }
     s.push('\n');
     s
+}
+
+/// Where the mass goes up: the mean vertical mass flux of the middle third
+/// of the columns against the outer thirds.
+fn roll_shape(field: &crate::observe::fields::Field) -> &'static str {
+    let g = field.grid;
+    let (mut middle, mut outer) = (0.0, 0.0);
+    for c in 0..g.cells() {
+        let i = c % g.nx;
+        let flux = field.number_density[c] * field.uy[c];
+        if !flux.is_finite() {
+            continue;
+        }
+        if 3 * i >= g.nx && 3 * i < 2 * g.nx {
+            middle += flux;
+        } else {
+            outer += flux;
+        }
+    }
+    match (middle > 0.0, outer > 0.0) {
+        (true, false) => "up in the middle, down along the walls",
+        (false, true) => "down in the middle, up along the walls",
+        _ => "no clear up and down",
+    }
 }
 
 fn travel_table(speed: &[(f64, f64, f64)]) -> String {

@@ -108,6 +108,32 @@ macro_rules! with_area {
     };
 }
 
+/// A vertical colour bar from `lo` to `hi`, `colour` mapping a value to its colour.
+fn colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    label: &str,
+    lo: f64,
+    hi: f64,
+    colour: &dyn Fn(f64) -> RGBColor,
+) -> PlotResult {
+    let mut cb = ChartBuilder::on(area)
+        .margin_top(40)
+        .margin_bottom(50)
+        .margin_right(10)
+        .y_label_area_size(60)
+        .caption(label, ("sans-serif", 14))
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(err)?;
+    cb.configure_mesh().disable_mesh().disable_x_axis().label_style(("sans-serif", 12)).draw().map_err(err)?;
+    let steps = 64;
+    cb.draw_series((0..steps).map(|k| {
+        let (a, b) = (lo + (hi - lo) * k as f64 / steps as f64, lo + (hi - lo) * (k + 1) as f64 / steps as f64);
+        Rectangle::new([(0.0, a), (1.0, b)], colour(0.5 * (a + b)).filled())
+    }))
+    .map_err(err)?;
+    Ok(())
+}
+
 /// Arrows of the velocity field over a colour map of `background`, with a
 /// colour bar. Arrows are scaled so that the fastest cell's spans 0.9 cells.
 fn draw_field<DB: DrawingBackend>(
@@ -175,22 +201,7 @@ fn draw_field<DB: DrawingBackend>(
             }
         }
     }
-    // the colour bar
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_top(40)
-        .margin_bottom(50)
-        .margin_right(10)
-        .y_label_area_size(60)
-        .caption(label, ("sans-serif", 14))
-        .build_cartesian_2d(0.0..1.0, lo..hi)
-        .map_err(err)?;
-    cb.configure_mesh().disable_mesh().disable_x_axis().label_style(("sans-serif", 12)).draw().map_err(err)?;
-    let steps = 64;
-    cb.draw_series((0..steps).map(|k| {
-        let (a, b) = (lo + (hi - lo) * k as f64 / steps as f64, lo + (hi - lo) * (k + 1) as f64 / steps as f64);
-        Rectangle::new([(0.0, a), (1.0, b)], viridis((k as f64 + 0.5) / steps as f64).filled())
-    }))
-    .map_err(err)?;
+    colour_bar(&bar, label, lo, hi, &|t| viridis((t - lo) / (hi - lo)))?;
     Ok(())
 }
 
@@ -392,22 +403,7 @@ pub fn space_time(dir: &Path, name: &str, width: f64, rows: &[Vec<f64>], title: 
                     })
                 }))
                 .map_err(err)?;
-            let mut cb = ChartBuilder::on(&bar)
-                .margin_top(40)
-                .margin_bottom(50)
-                .margin_right(10)
-                .y_label_area_size(60)
-                .caption("J", ("sans-serif", 14))
-                .build_cartesian_2d(0.0..1.0, -scale..scale)
-                .map_err(err)?;
-            cb.configure_mesh().disable_mesh().disable_x_axis().label_style(("sans-serif", 12)).draw().map_err(err)?;
-            let steps = 64;
-            cb.draw_series((0..steps).map(|k| {
-                let a = -scale + 2.0 * scale * k as f64 / steps as f64;
-                let b = -scale + 2.0 * scale * (k + 1) as f64 / steps as f64;
-                Rectangle::new([(0.0, a), (1.0, b)], diverging(-1.0 + 2.0 * (k as f64 + 0.5) / steps as f64).filled())
-            }))
-            .map_err(err)?;
+            colour_bar(&bar, "J", -scale, scale, &|v| diverging(v / scale))?;
             Ok::<(), String>(())
         })
     })
@@ -490,20 +486,21 @@ fn draw_xy<DB: DrawingBackend>(
         let points: Vec<(f64, f64)> = s.points.iter().copied().filter(finite).collect();
         match s.style {
             Style::Line => {
-                chart
-                    .draw_series(LineSeries::new(points, colour.stroke_width(2)))
-                    .map_err(err)?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+                let drawn = chart.draw_series(LineSeries::new(points, colour.stroke_width(2))).map_err(err)?;
+                if !s.label.is_empty() {
+                    drawn
+                        .label(s.label.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+                }
             }
             Style::Dashed => {
-                chart
-                    .draw_series(DashedLineSeries::new(points, 8, 5, colour.stroke_width(2)))
-                    .map_err(err)?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| {
+                let drawn =
+                    chart.draw_series(DashedLineSeries::new(points, 8, 5, colour.stroke_width(2))).map_err(err)?;
+                if !s.label.is_empty() {
+                    drawn.label(s.label.clone()).legend(move |(x, y)| {
                         DashedPathElement::new(vec![(x, y), (x + 20, y)], 6, 3, colour.stroke_width(2))
                     });
+                }
             }
             Style::Points => {
                 let bars: Vec<_> = s
@@ -514,22 +511,49 @@ fn draw_xy<DB: DrawingBackend>(
                     .map(|(p, e)| ErrorBar::new_vertical(p.0, p.1 - e, p.1, p.1 + e, colour.stroke_width(1), 6))
                     .collect();
                 chart.draw_series(bars).map_err(err)?;
-                chart
-                    .draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled())))
-                    .map_err(err)?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+                let drawn =
+                    chart.draw_series(points.into_iter().map(|p| Circle::new(p, 3, colour.filled()))).map_err(err)?;
+                if !s.label.is_empty() {
+                    drawn.label(s.label.clone()).legend(move |(x, y)| Circle::new((x + 10, y), 3, colour.filled()));
+                }
             }
         }
     }
     chart
         .configure_series_labels()
+        .position(emptiest_corner(series, (x0, x1), (y0 - pad, y1 + pad)))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
         .draw()
         .map_err(err)?;
     Ok(())
+}
+
+/// The corner of the plot with the fewest points of `series` in it, for the legend.
+fn emptiest_corner(series: &[Series], (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    let mut counts = [0usize; 4];
+    for p in series.iter().flat_map(|s| &s.points) {
+        let (u, v) = ((p.0 - x0) / (x1 - x0), (p.1 - y0) / (y1 - y0));
+        if !(u.is_finite() && v.is_finite()) {
+            continue;
+        }
+        let (left, right, low, high) = (u < 0.45, u > 0.55, v < 0.4, v > 0.6);
+        counts[0] += usize::from(left && high);
+        counts[1] += usize::from(right && high);
+        counts[2] += usize::from(left && low);
+        counts[3] += usize::from(right && low);
+    }
+    let corners = [
+        SeriesLabelPosition::UpperLeft,
+        SeriesLabelPosition::UpperRight,
+        SeriesLabelPosition::LowerLeft,
+        SeriesLabelPosition::LowerRight,
+    ];
+    // ties go to the upper right, plotters' usual place
+    let order = [1, 0, 3, 2];
+    let best = order.iter().min_by_key(|&&k| counts[k]).copied().unwrap_or(1);
+    corners[best].clone()
 }
 
 #[cfg(test)]

@@ -1,0 +1,30 @@
+//! Helpers shared by the command-line tests.
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+pub fn granconv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
+}
+
+/// Asserts exit code 0, showing what the command printed otherwise.
+pub fn ok(out: &Output) {
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "stdout: {}\nstderr: {}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// A finished run's summary.json without the fields that time the run.
+pub fn summary_without_timings(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("finished run");
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for key in ["cpu_seconds", "wall_seconds", "collisions_per_second"] {
+        v.as_object_mut().unwrap().remove(key);
+    }
+    v
+}
