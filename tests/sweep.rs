@@ -111,7 +111,9 @@ fn a_sweep_runs_every_combination_and_collects_them() {
     // fits, figures, report
     let fits: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("fits.json")).unwrap()).unwrap();
-    let observables: Vec<&str> = fits.as_array().unwrap().iter().map(|f| f["observable"].as_str().unwrap()).collect();
+    assert_eq!(fits["granconv"], env!("CARGO_PKG_VERSION"));
+    let observables: Vec<&str> =
+        fits["fits"].as_array().unwrap().iter().map(|f| f["observable"].as_str().unwrap()).collect();
     assert_eq!(observables, ["c_tot", "c_tot_over_t"]);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("C_tot against the averaging window"), "{report}");

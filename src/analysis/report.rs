@@ -114,10 +114,11 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
         let peak = delta.iter().filter(|d| d.1.is_finite()).max_by(|a, b| a.1.total_cmp(&b.1));
         let _ = writeln!(md, "![Δ and Q(0)]({name}.png)\n");
         if let Some(p) = peak {
+            let paper = if periodic { "" } else { "; the paper's Δ (box) peaks near qN ≈ 4" };
             let _ = writeln!(
                 md,
-                "Δ is largest at qN = {} (Δ = {}) on this grid of qN; the paper's Δ peaks near qN ≈ 4. \
-                 Q(0) rises with qN throughout (it equals the dissipation rate, checked per run in summary.json).\n",
+                "Δ is largest at qN = {} (Δ = {}) on this grid of qN{paper}. Q(0) is rescaled onto Δ's axis by the \
+                 factor in the legend; in every run it equals the dissipation rate (summary.json).\n",
                 p.0,
                 pm(p.1, p.2)
             );
@@ -251,8 +252,8 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
             md.push_str(&range_table(members, "c_tot_over_t", super::identity, true, c.plan.analysis.bootstrap));
             md.push_str(&window_table(dir, c, members));
             let _ = writeln!(md, "![roll speed]({name}.png)\n");
-            md.push_str(&travel_table(&speed));
-            md.push_str(&space_time_links(members));
+            md.push_str(&travel_table(members));
+            md.push_str(&space_time_links(members, fit.map(|f| f.onset)));
         }
     }
     crate::io::output::write_atomic(&dir.join("report.md"), md.as_bytes()).map_err(|e| e.to_string())?;
@@ -410,10 +411,10 @@ fn window_table(dir: &Path, c: &Collected, members: &[&RunRow]) -> String {
     let mut s = String::from(
         "C_tot against the averaging window (windows of fields.npz merged, mass-weighted, on the correlation grid; \
          mean over seeds). A floor from fluctuations shrinks as the window grows; a pattern that outlives the \
-         window keeps its C_tot:\n\n| qN |",
+         window keeps its C_tot:\n\n| qN \\ window (cycles) |",
     );
     for k in LENGTHS {
-        s.push_str(&format!(" {} cycles |", k as i64 * window_cycles));
+        s.push_str(&format!(" {} |", k as i64 * window_cycles));
     }
     s.push_str("\n|---|");
     s.push_str(&"---|".repeat(LENGTHS.len()));
@@ -426,6 +427,22 @@ fn window_table(dir: &Path, c: &Collected, members: &[&RunRow]) -> String {
             s.push_str(&format!(" {mean:.5} |"));
         }
         s.push('\n');
+    }
+    // the first qN whose longest-window C_tot stands well above the lowest qN's
+    let longest = |runs: &Vec<Vec<f64>>| {
+        let v: Vec<f64> = runs.iter().map(|r| r[LENGTHS.len() - 1]).filter(|v| v.is_finite()).collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    by_qn.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let floor = longest(&by_qn[0].1);
+    if let Some((qn, runs)) = by_qn.iter().find(|(_, runs)| longest(runs) > 3.0 * floor) {
+        s.push_str(&format!(
+            "\nWith windows of {} cycles, C_tot first stands above three times its value at qN = {} ({floor:.5}) at \
+             qN = {qn} ({:.5}): there the correlation outlives the windows, which the fluctuation floor does not.\n",
+            LENGTHS[LENGTHS.len() - 1] as i64 * window_cycles,
+            by_qn[0].0,
+            longest(runs)
+        ));
     }
     s.push('\n');
     s
@@ -455,29 +472,42 @@ fn roll_shape(field: &crate::observe::fields::Field) -> &'static str {
     }
 }
 
-fn travel_table(speed: &[(f64, f64, f64)]) -> String {
+fn travel_table(members: &[&RunRow]) -> String {
     let mut s = String::from(
         "Roll travel: the phase of the first horizontal Fourier mode of the column-integrated vertical mass flux, \
-         window to window (summary.json `roll_speed`, σ per unit time; + is to the right). Its sign is the roll's \
-         choice, so seeds can cancel in the mean; |mean| well above its error means the pattern travels.\n\n\
-         | qN | roll speed (mean over seeds) |\n|---|---|\n",
+         window to window (summary.json `roll_speed`, σ per unit time; + is to the right), and that mode's \
+         strength (`roll_mode_amplitude`, whose floor comes from fluctuations). The direction is the pattern's \
+         choice, so it is listed run by run; a run whose speed is more than 3 errors from 0 travels.\n\n\
+         | qN | roll speed of each seed | travelling runs | first-mode amplitude (mean over seeds) |\n|---|---|---|---|\n",
     );
-    for (qn, m, e) in speed {
-        s.push_str(&format!("| {qn} | {} |\n", pm(*m, *e)));
+    let rows: Vec<RunRow> = members.iter().map(|r| (*r).clone()).collect();
+    for (_, runs) in groups(&rows, &["run.seed"]) {
+        let speeds: Vec<String> = runs.iter().map(|r| pm(r.get("roll_speed"), r.get("roll_speed_err"))).collect();
+        let moving = runs.iter().filter(|r| r.get("roll_speed").abs() > 3.0 * r.get("roll_speed_err")).count();
+        let (amp, amp_err) = mean_stderr(&runs, "roll_mode_amplitude");
+        s.push_str(&format!(
+            "| {} | {} | {moving} of {} | {} |\n",
+            runs[0].get("qn"),
+            speeds.join(", "),
+            runs.len(),
+            pm(amp, amp_err)
+        ));
     }
     s.push('\n');
     s
 }
 
-/// Space-time pictures of three runs: the lowest, a middle and the highest qN.
-fn space_time_links(members: &[&RunRow]) -> String {
+/// Space-time pictures of runs at the lowest qN, the first above the fitted
+/// onset, the middle and the highest qN.
+fn space_time_links(members: &[&RunRow], onset: Option<f64>) -> String {
     let mut qns: Vec<f64> = members.iter().map(|r| r.get("qn")).collect();
     qns.sort_by(f64::total_cmp);
     qns.dedup();
     if qns.is_empty() {
         return String::new();
     }
-    let picks = [qns[0], qns[qns.len() / 2], qns[qns.len() - 1]];
+    let above = onset.and_then(|o| qns.iter().copied().find(|&q| q > o)).unwrap_or(qns[0]);
+    let picks = [qns[0], above, qns[qns.len() / 2], qns[qns.len() - 1]];
     let mut s = String::from(
         "The pattern in space and time (column-integrated vertical mass flux J(x) per window; rolls that travel draw \
          slanted stripes):\n\n",
@@ -489,7 +519,10 @@ fn space_time_links(members: &[&RunRow]) -> String {
         }
         seen.push(q);
         if let Some(r) = members.iter().find(|r| r.get("qn") == q) {
-            s.push_str(&format!("![qN = {q}](runs/{}/space-time.png)\n", r.name));
+            s.push_str(&format!(
+                "![qN = {q}](runs/{0}/space-time.png) [velocity field of {0}](runs/{0}/velocity-density.png)\n\n",
+                r.name
+            ));
         }
     }
     s.push('\n');

@@ -34,7 +34,14 @@ pub fn analyse(dir: &Path, quiet: bool) -> Result<(), CliError> {
     write("runs.csv", &collected.runs_csv())?;
     write("aggregated.csv", &collected.aggregated_csv())?;
     let fits = collected.fits();
-    write("fits.json", &serde_json::to_string_pretty(&fits).map_err(|e| CliError::Failure(e.to_string()))?)?;
+    let record = serde_json::json!({
+        "granconv": env!("CARGO_PKG_VERSION"),
+        "sweep": collected.plan.name,
+        "runs_collected": collected.rows.len(),
+        "analysis": collected.plan.analysis,
+        "fits": fits,
+    });
+    write("fits.json", &serde_json::to_string_pretty(&record).map_err(|e| CliError::Failure(e.to_string()))?)?;
     let figures = report::write(dir, &collected, &fits).map_err(|e| CliError::Failure(format!("cannot draw: {e}")))?;
     if !quiet {
         println!(

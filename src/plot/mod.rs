@@ -350,9 +350,14 @@ pub fn run_pictures(
             .uy
             .iter()
             .zip(windows.density)
-            .map(|(u, n)| crate::observe::rolls::column_flux(&field.grid, u, n))
+            .map(|(u, n)| {
+                // without its mean over x: the whole gas bouncing on the base would hide the rolls
+                let j = crate::observe::rolls::column_flux(&field.grid, u, n);
+                let mean = j.iter().sum::<f64>() / j.len().max(1) as f64;
+                j.iter().map(|v| v - mean).collect()
+            })
             .collect();
-        space_time(dir, "space-time", field.grid.width, &flux, &format!("{title}: column vertical flux J(x)"))?;
+        space_time(dir, "space-time", field.grid.width, &flux, &format!("{title}: J(x) - mean, column vertical flux"))?;
         written.push("space-time".to_string());
     }
     Ok(written)
