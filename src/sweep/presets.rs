@@ -1,10 +1,10 @@
 //! Built-in sweeps: the paper's two systems (`granconv sweep --preset NAME`).
 //!
 //! Statistics: three seeds per qN (both roll senses occur, and a bootstrap
-//! over seeds gives the fit errors), 20 warm-up cycles (≈ 4,500 time units,
+//! over seeds gives the fit errors), 20 warm-up cycles (at least ≈ 4,500 time units,
 //! about one thermal relaxation time N sqrt(π/T)) and 80 measured cycles of
 //! 250 collisions per particle. Both presets together are 78 runs, about
-//! 26 minutes on 2 cores.
+//! 21 minutes on 2 cores (measured: 688 s + 559 s).
 
 /// (name, what it is, sweep-file text)
 pub const PRESETS: &[(&str, &str, &str)] = &[
