@@ -8,21 +8,6 @@ use common::*;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-const TINY: &str = r#"
-name = "slurm-tiny"
-seeds = 2
-[set]
-system.n = 150
-run.cycle = 100
-run.warmup_cycles = 2
-run.cycles = 6
-measure.grid = [6, 6]
-measure.circulation_grid = [6, 6]
-measure.correlation_grid = [6, 6]
-[vary]
-"collisions.qn" = [0, 10]
-"#;
-
 #[test]
 #[ignore = "needs a Slurm cluster: .ci/run starts one (ci/slurm-up.sh)"]
 fn the_emitted_job_array_runs_under_slurm_and_collects() {

@@ -28,3 +28,21 @@ pub fn summary_without_timings(dir: &Path) -> serde_json::Value {
     }
     v
 }
+
+/// A sweep of 2 qN × 2 seeds of a small channel, a fraction of a second a run.
+pub const TINY: &str = r#"
+name = "tiny"
+seeds = 2
+[set]
+system.n = 150
+walls.sides = "periodic"
+run.cycle = 100
+run.warmup_cycles = 2
+run.cycles = 6
+run.checkpoint_every = 1
+measure.grid = [6, 6]
+measure.circulation_grid = [6, 6]
+measure.correlation_grid = [3, 3]
+[vary]
+"collisions.qn" = [0, 10]
+"#;
