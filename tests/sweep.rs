@@ -300,3 +300,34 @@ fn the_presets_expand_to_the_papers_systems() {
         assert!(config.contains("n = 2300"), "{config}");
     }
 }
+
+#[test]
+fn a_run_held_by_another_process_is_left_alone() {
+    use std::os::fd::AsRawFd;
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = write_sweep(tmp.path(), TINY);
+    let out = tmp.path().join("out");
+    ok(&granconv(&["sweep", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--emit", "slurm"]));
+    // another process (here: this test) is running run 1
+    let busy = out.join("runs").join(NAMES[1]);
+    std::fs::create_dir_all(&busy).unwrap();
+    std::fs::write(busy.join("stray.txt"), b"its files").unwrap();
+    let lock = std::fs::File::create(out.join("runs").join(format!(".{}.lock", NAMES[1]))).unwrap();
+    assert_eq!(unsafe { libc::flock(lock.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) }, 0);
+    let manifest = out.join("manifest.tsv");
+    let r = granconv(&["run", "--manifest", manifest.to_str().unwrap(), "--index", "1", "-q"]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("being run by another process"));
+    let r = granconv(&["sweep", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"]);
+    assert_eq!(r.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains(&format!("run {} skipped", NAMES[1])) && err.contains("1 runs failed"), "{err}");
+    assert!(busy.join("stray.txt").exists(), "the other process's files are untouched");
+    for name in [NAMES[0], NAMES[2], NAMES[3]] {
+        assert!(out.join("runs").join(name).join("summary.json").exists());
+    }
+    // once it is released, the sweep finishes the run
+    drop(lock);
+    ok(&granconv(&["sweep", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"]));
+    assert!(busy.join("summary.json").exists() && !busy.join("stray.txt").exists());
+}

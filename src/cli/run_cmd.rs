@@ -166,6 +166,8 @@ pub(crate) fn interrupt_flag() -> Result<Arc<AtomicBool>, CliError> {
 }
 
 pub fn run(args: RunArgs) -> Result<(), CliError> {
+    // a manifest run holds its run's lock until it ends
+    let mut _held_lock: Option<crate::sweep::RunLock> = None;
     let job = match (&args.resume, &args.manifest) {
         (Some(dir), _) => {
             let state =
@@ -190,7 +192,13 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             };
             let entry = crate::sweep::manifest_entry(manifest, index).map_err(CliError::Input)?;
             let config = Config::load(Some(&entry.config), &[])?;
-            match crate::sweep::inspect(&entry.out, &config) {
+            let lock = crate::sweep::RunLock::try_acquire(&entry.out)
+                .map_err(|e| CliError::Failure(format!("cannot lock run {}: {e}", entry.name)))?
+                .ok_or_else(|| {
+                    CliError::Failure(format!("run {} is being run by another process right now", entry.name))
+                })?;
+            _held_lock = Some(lock);
+            match crate::sweep::inspect(&entry.out, &config, _held_lock.as_ref().expect("just taken")) {
                 crate::sweep::Slot::Finished => {
                     if !args.quiet {
                         eprintln!("run {} in {} has finished already", entry.name, entry.out.display());

@@ -6,7 +6,7 @@
 use super::run_cmd::{Job, interrupt_flag, run_job};
 use super::{CliError, collect_cmd};
 use crate::run::Progress;
-use crate::sweep::{Plan, Slot, SweepError, inspect, presets, slurm};
+use crate::sweep::{Plan, RunLock, Slot, SweepError, inspect, peek, presets, slurm};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -150,12 +150,12 @@ fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> 
     let mut todo = Vec::new();
     let mut finished = 0;
     for r in &plan.runs {
-        match inspect(&dir.join("runs").join(&r.name), &r.config) {
+        match peek(&dir.join("runs").join(&r.name), &r.config) {
             Slot::Finished => finished += 1,
-            slot => todo.push((r, slot)),
+            slot => todo.push((r, matches!(slot, Slot::Resume(_)))),
         }
     }
-    let resuming = todo.iter().filter(|(_, slot)| matches!(slot, Slot::Resume(_))).count();
+    let resuming = todo.iter().filter(|(_, resumable)| *resumable).count();
     let jobs = args.jobs.unwrap_or_else(default_jobs).min(todo.len().max(1));
     let cycles = |r: &crate::sweep::PlannedRun| (r.config.run.warmup_cycles + r.config.run.cycles) as f64;
     let total: f64 = todo.iter().map(|(r, _)| cycles(r)).sum();
@@ -198,13 +198,26 @@ fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> 
                         break;
                     }
                     let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((run, slot)) = todo.lock().expect("no panics").get_mut(k).and_then(Option::take) else {
+                    let Some((run, _)) = todo.lock().expect("no panics").get_mut(k).and_then(Option::take) else {
                         break;
                     };
                     let out = dir.join("runs").join(&run.name);
-                    let resume = match slot {
+                    let lock = match RunLock::try_acquire(&out) {
+                        Ok(Some(lock)) => lock,
+                        outcome => {
+                            let why = match outcome {
+                                Err(e) => format!("cannot lock it: {e}"),
+                                _ => "another process is running it right now".to_string(),
+                            };
+                            overall.lock().expect("no panics").say(&format!("run {} skipped: {why}", run.name));
+                            failures.lock().expect("no panics").push(format!("{}: {why}", run.name));
+                            continue;
+                        }
+                    };
+                    let resume = match inspect(&out, &run.config, &lock) {
+                        Slot::Finished => continue,
                         Slot::Resume(state) => Some(*state),
-                        _ => None,
+                        Slot::Fresh => None,
                     };
                     let job = Job { config: run.config.clone(), out, resume, force: false, no_plots: args.no_plots };
                     let t0 = Instant::now();

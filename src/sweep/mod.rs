@@ -380,10 +380,9 @@ pub enum Slot {
     Fresh,
 }
 
-/// Looks at a run folder. A folder left half-written (no summary.json and no
-/// usable checkpoint, or a config that is not this one) is cleared so the run
-/// starts from scratch.
-pub fn inspect(dir: &Path, config: &Config) -> Slot {
+/// Looks at a run folder without changing it: whether it has finished, can
+/// be continued, or must start from scratch.
+pub fn peek(dir: &Path, config: &Config) -> Slot {
     if !dir.exists() {
         return Slot::Fresh;
     }
@@ -398,8 +397,48 @@ pub fn inspect(dir: &Path, config: &Config) -> Slot {
     {
         return Slot::Resume(Box::new(state));
     }
-    let _ = std::fs::remove_dir_all(dir);
     Slot::Fresh
+}
+
+/// Like [`peek`], but a folder left half-written (no summary.json and no
+/// usable checkpoint, or a config that is not this one) is cleared so the run
+/// starts from scratch. Call it only holding the run's [`RunLock`].
+pub fn inspect(dir: &Path, config: &Config, _lock: &RunLock) -> Slot {
+    let slot = peek(dir, config);
+    if matches!(slot, Slot::Fresh) && dir.exists() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    slot
+}
+
+/// An exclusive lock on one run of a sweep (`flock` on `runs/.NAME.lock`),
+/// so that two processes (a sweep started twice, a Slurm array resubmitted
+/// while the first still runs) never work on the same run folder. It is
+/// released when dropped, or when the process dies.
+pub struct RunLock {
+    _file: std::fs::File,
+}
+
+impl RunLock {
+    /// The lock of the run in `dir`, or None when another process holds it.
+    pub fn try_acquire(dir: &Path) -> std::io::Result<Option<RunLock>> {
+        use std::os::fd::AsRawFd;
+        let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let parent = dir.parent().unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent)?;
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(parent.join(format!(".{name}.lock")))?;
+        // SAFETY: flock on a descriptor we own; it does not touch memory.
+        let rc = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+        if rc == 0 {
+            return Ok(Some(RunLock { _file: file }));
+        }
+        let err = std::io::Error::last_os_error();
+        if err.raw_os_error() == Some(libc::EWOULDBLOCK) { Ok(None) } else { Err(err) }
+    }
 }
 
 #[cfg(test)]
