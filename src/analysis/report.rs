@@ -520,7 +520,8 @@ fn space_time_links(members: &[&RunRow], onset: Option<f64>) -> String {
         seen.push(q);
         if let Some(r) = members.iter().find(|r| r.get("qn") == q) {
             s.push_str(&format!(
-                "![qN = {q}](runs/{0}/space-time.png) [velocity field of {0}](runs/{0}/velocity-density.png)\n\n",
+                "![qN = {q}](runs/{0}/space-time.png) [velocity field of {0}](runs/{0}/velocity-density.png), \
+                 [four windows of its mass flux (the paper's Fig. 4)](runs/{0}/windows-mass-flux.png)\n\n",
                 r.name
             ));
         }
