@@ -89,9 +89,15 @@ pub struct MeasuredScalars {
 
 impl MeasuredScalars {
     fn of(m: &Measurements, periodic: bool) -> Self {
-        let times: Vec<f64> = m.windows.iter().map(|w| w.time).collect();
-        let rolls = periodic
-            .then(|| crate::observe::rolls::roll_travel(&m.fields.grid, &times, &m.window_uy, &m.window_density));
+        let rolls = periodic.then(|| {
+            crate::observe::rolls::roll_travel(
+                &m.fields.grid,
+                &m.roll_times,
+                &m.roll_modes,
+                &m.window_uy,
+                &m.window_density,
+            )
+        });
         MeasuredScalars {
             delta: m.delta.mean,
             delta_err: m.delta.err,

@@ -213,3 +213,21 @@ fn snapshots_are_lammps_dump_frames_that_parse() {
     }
     assert_eq!(frames, 2);
 }
+
+#[test]
+fn the_roll_speed_does_not_depend_on_the_averaging_window() {
+    // the same trajectory cut into windows of 100 and of 50 collisions per
+    // particle: the speed comes from its own fine series of samples
+    let base = ["system.n=400", "walls.sides=\"periodic\"", "collisions.qn=20", "measure.grid=[10, 10]"];
+    let mut long = base.to_vec();
+    long.extend(["run.cycle=100", "run.warmup_cycles=10", "run.cycles=10"]);
+    let mut short = base.to_vec();
+    short.extend(["run.cycle=50", "run.warmup_cycles=20", "run.cycles=20"]);
+    let (a, b) = (run(&long).summary.measured, run(&short).summary.measured);
+    assert!(a.roll_speed.unwrap().is_finite() && a.roll_speed_err.unwrap() > 0.0);
+    assert_eq!(a.roll_speed, b.roll_speed);
+    assert_eq!(a.roll_speed_err, b.roll_speed_err);
+    assert_ne!(a.windows, b.windows);
+    // a box has no roll speed
+    assert!(run(&["system.n=200", "run.warmup_cycles=1", "run.cycles=2"]).summary.measured.roll_speed.is_none());
+}

@@ -213,6 +213,10 @@ pub struct Measurements {
     pub window_ux: Vec<Vec<f64>>,
     pub window_uy: Vec<Vec<f64>>,
     pub window_density: Vec<Vec<f64>>,
+    /// Periodic channel: times and first modes of the column flux J over
+    /// blocks of samples, for the roll travel speed (observe::rolls).
+    pub roll_times: Vec<f64>,
+    pub roll_modes: Vec<(f64, f64)>,
     pub windows: Vec<WindowRecord>,
     pub delta: Estimate,
     pub t_bottom: Estimate,
@@ -254,6 +258,12 @@ pub struct FieldSampler {
     kinetic_sum: f64,
     window_start_time: f64,
     window_start_counters: Counters,
+    /// Periodic channel: Σ v_y per main-grid column over the current block of
+    /// samples, and the first mode of J of every finished block (observe::rolls).
+    roll_column_vy: Vec<f64>,
+    roll_block_samples: u64,
+    roll_times: Vec<f64>,
+    roll_modes: Vec<(f64, f64)>,
 }
 
 impl FieldSampler {
@@ -284,6 +294,10 @@ impl FieldSampler {
             kinetic_sum: 0.0,
             window_start_time: sim.time(),
             window_start_counters: *sim.counters(),
+            roll_column_vy: vec![0.0; main.nx],
+            roll_block_samples: 0,
+            roll_times: Vec::new(),
+            roll_modes: Vec::new(),
         }
     }
 
@@ -406,6 +420,8 @@ impl FieldSampler {
             window_ux: self.window_ux.clone(),
             window_uy: self.window_uy.clone(),
             window_density: self.window_density.clone(),
+            roll_times: self.roll_times.clone(),
+            roll_modes: self.roll_modes.clone(),
             fields,
             circulation_field,
         }
@@ -421,6 +437,21 @@ impl Observer for FieldSampler {
             self.window_main.add(self.main.cell_of(s.x, s.y), s.vx, s.vy);
             self.window_circ.add(self.circ.cell_of(s.x, s.y), s.vx, s.vy);
             self.window_corr.add(self.corr.cell_of(s.x, s.y), s.vx, s.vy);
+            if self.periodic_x {
+                self.roll_column_vy[self.main.cell_of(s.x, s.y) % self.main.nx] += s.vy;
+            }
+        }
+        if self.periodic_x {
+            self.roll_block_samples += 1;
+            if self.roll_block_samples == crate::observe::rolls::SUBWINDOW_SAMPLES {
+                // J(x) = Σ v_y in the column / (samples · column width)
+                let scale = 1.0 / (self.roll_block_samples as f64 * self.main.dx());
+                let j: Vec<f64> = self.roll_column_vy.iter().map(|v| v * scale).collect();
+                self.roll_modes.push(crate::observe::rolls::first_mode(&self.main, &j));
+                self.roll_times.push(time);
+                self.roll_column_vy.iter_mut().for_each(|v| *v = 0.0);
+                self.roll_block_samples = 0;
+            }
         }
         self.kinetic_sum += kinetic / (2 * sim.n()) as f64;
         self.window_samples += 1;

@@ -1,13 +1,22 @@
 //! How fast the rolls of a periodic channel travel.
 //!
-//! Per window, the vertical mass flux n·u_y is integrated over each column,
+//! The vertical mass flux n·u_y is integrated over each column,
 //! J(x) = Σ_rows n u_y dy, and projected on the first horizontal Fourier
 //! mode, F = Σ_columns J(x) e^{-ikx} dx with k = 2π/W. A pattern
 //! J ∝ cos(k(x - x₀)) gives arg F = -k x₀, so the pattern's position is
-//! x₀ = -arg F / k. The phase steps between successive windows, unwrapped to
-//! (-π, π], give the displacement per window; their mean over the run, with
+//! x₀ = -arg F / k. The phase steps between successive times, unwrapped to
+//! (-π, π], give the displacement per step; their mean over the run, with
 //! a block-averaged error, is the travel speed. The column integral uses
 //! every row, so one noisy row cannot fake a motion.
+//!
+//! The steps must be short: a pattern that moves more than half a wavelength
+//! between two looks is read the short way round, which undersamples fast
+//! rolls (at one-cycle windows, ~1,000 time units in a cold channel, the
+//! rolls of the paper's channel move tens of σ). So the speed comes from a
+//! finer series, F over blocks of [`SUBWINDOW_SAMPLES`] uniform-time samples
+//! (10 time units at the default `measure.sample_interval`), accumulated by
+//! the field sampler from the same samples as the fields; the strength of
+//! the mode is taken from the windows.
 
 use super::fields::Grid;
 use super::stats::block_mean_error;
@@ -35,8 +44,11 @@ pub fn column_flux(grid: &Grid, uy: &[f64], density: &[f64]) -> Vec<f64> {
     j
 }
 
+/// Samples per block of the fine series the travel speed comes from.
+pub const SUBWINDOW_SAMPLES: u64 = 20;
+
 /// The first Fourier mode (re, im) of J over the channel's width.
-fn first_mode(grid: &Grid, j: &[f64]) -> (f64, f64) {
+pub fn first_mode(grid: &Grid, j: &[f64]) -> (f64, f64) {
     let k = 2.0 * PI / grid.width;
     j.iter().enumerate().fold((0.0, 0.0), |(re, im), (i, &v)| {
         let x = (i as f64 + 0.5) * grid.dx();
@@ -44,14 +56,21 @@ fn first_mode(grid: &Grid, j: &[f64]) -> (f64, f64) {
     })
 }
 
-/// The travel of the pattern over windows at `times` (window mid-times),
-/// from the per-window `uy` and `density` fields on `grid`.
-pub fn roll_travel(grid: &Grid, times: &[f64], uy: &[Vec<f64>], density: &[Vec<f64>]) -> RollTravel {
+/// The travel of the pattern: its speed from the fine series `modes`
+/// (first modes F at uniform `times`), its strength from the per-window
+/// `uy` and `density` fields on `grid`.
+pub fn roll_travel(
+    grid: &Grid,
+    times: &[f64],
+    modes: &[(f64, f64)],
+    uy: &[Vec<f64>],
+    density: &[Vec<f64>],
+) -> RollTravel {
     let k = 2.0 * PI / grid.width;
-    let modes: Vec<(f64, f64)> =
+    let window_modes: Vec<(f64, f64)> =
         uy.iter().zip(density).map(|(u, n)| first_mode(grid, &column_flux(grid, u, n))).collect();
-    let mode_amplitude =
-        modes.iter().map(|(re, im)| re.hypot(*im)).sum::<f64>() / (modes.len().max(1) as f64 * grid.width);
+    let mode_amplitude = window_modes.iter().map(|(re, im)| re.hypot(*im)).sum::<f64>()
+        / (window_modes.len().max(1) as f64 * grid.width);
     let velocities: Vec<f64> = modes
         .windows(2)
         .zip(times.windows(2))
@@ -86,12 +105,16 @@ mod tests {
         (uy, vec![vec![0.5; g.cells()]; times.len()])
     }
 
+    fn modes(uy: &[Vec<f64>], n: &[Vec<f64>]) -> Vec<(f64, f64)> {
+        uy.iter().zip(n).map(|(u, n)| first_mode(&grid(), &column_flux(&grid(), u, n))).collect()
+    }
+
     #[test]
     fn a_travelling_wave_moves_at_its_speed() {
         let times: Vec<f64> = (0..40).map(|k| 200.0 * k as f64 + 100.0).collect();
         for v in [0.01, -0.03, 0.0] {
             let (uy, n) = travelling(v, &times);
-            let r = roll_travel(&grid(), &times, &uy, &n);
+            let r = roll_travel(&grid(), &times, &modes(&uy, &n), &uy, &n);
             assert!((r.speed - v).abs() < 1e-12, "{v}: {r:?}");
             // J = 0.5 · 50 · cos: |F| = 25 · W/2
             assert!((r.mode_amplitude - 12.5).abs() < 1e-9, "{r:?}");
@@ -103,7 +126,7 @@ mod tests {
         // 0.6 W per window forward is the same picture as 0.4 W backward
         let times = [0.0, 1.0, 2.0];
         let (uy, n) = travelling(60.0, &times);
-        let r = roll_travel(&grid(), &times, &uy, &n);
+        let r = roll_travel(&grid(), &times, &modes(&uy, &n), &uy, &n);
         assert!((r.speed + 40.0).abs() < 1e-9, "{r:?}");
     }
 }
