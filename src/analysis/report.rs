@@ -475,8 +475,9 @@ fn roll_shape(field: &crate::observe::fields::Field) -> &'static str {
 fn travel_table(members: &[&RunRow]) -> String {
     let mut s = String::from(
         "Roll travel: the phase of the first horizontal Fourier mode of the column-integrated vertical mass flux, \
-         window to window (summary.json `roll_speed`, σ per unit time; + is to the right), and that mode's \
-         strength (`roll_mode_amplitude`, whose floor comes from fluctuations). The direction is the pattern's \
+         step by step over blocks of 20 samples, independent of the window (summary.json `roll_speed`, σ per unit \
+         time; + is to the right), and that mode's \
+         strength in the windows (`roll_mode_amplitude`, whose floor comes from fluctuations). The direction is the pattern's \
          choice, so it is listed run by run; a run whose speed is more than 3 errors from 0 travels.\n\n\
          | qN | roll speed of each seed | travelling runs | first-mode amplitude (mean over seeds) |\n|---|---|---|---|\n",
     );
