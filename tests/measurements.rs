@@ -134,6 +134,12 @@ fn fields_npz_and_vti_hold_the_arrays_and_shapes_written() {
     assert_eq!(w.dim(), (4, 6, 8));
     let c: ndarray::Array2<f64> = npz.by_name("circulation_ux").unwrap();
     assert_eq!(c.dim(), (10, 10));
+    // the roll series: one first mode per block of samples, at increasing times
+    let t: ndarray::Array1<f64> = npz.by_name("roll_time").unwrap();
+    let re: ndarray::Array1<f64> = npz.by_name("roll_mode_re").unwrap();
+    let im: ndarray::Array1<f64> = npz.by_name("roll_mode_im").unwrap();
+    assert!(t.len() > 10 && re.len() == t.len() && im.len() == t.len());
+    assert!(t.windows(2).into_iter().all(|w| w[1] > w[0]));
     let meta: ndarray::Array1<u8> = npz.by_name("metadata_json").unwrap();
     let meta: serde_json::Value = serde_json::from_slice(meta.as_slice().unwrap()).unwrap();
     assert_eq!(meta["n"], 500);

@@ -44,6 +44,10 @@ pub fn fields_npz(m: &Measurements, metadata_json: &str) -> Result<Vec<u8>, ndar
     npz.add_array("circulation_y", &Array1::from(cy))?;
     npz.add_array("circulation_ux", &grid_array(c, &c.ux))?;
     npz.add_array("circulation_uy", &grid_array(c, &c.uy))?;
+    // the fine series of the roll travel speed (channel; empty in a box)
+    npz.add_array("roll_time", &Array1::from(m.roll_times.clone()))?;
+    npz.add_array("roll_mode_re", &Array1::from(m.roll_modes.iter().map(|m| m.0).collect::<Vec<f64>>()))?;
+    npz.add_array("roll_mode_im", &Array1::from(m.roll_modes.iter().map(|m| m.1).collect::<Vec<f64>>()))?;
     npz.add_array("metadata_json", &Array1::from(metadata_json.as_bytes().to_vec()))?;
     Ok(npz.finish()?.into_inner())
 }
