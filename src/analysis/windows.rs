@@ -50,3 +50,49 @@ pub fn c_tot_merged(
     }
     Some(total / blocks as f64)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand::rngs::Xoshiro256PlusPlus;
+    use rand_distr::{Distribution, StandardNormal};
+
+    /// Windows of a fixed pattern plus independent noise on a 4×4 grid of
+    /// uniform density, merged onto 2×2.
+    fn windows(pattern: f64, noise: f64, count: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let mut draw = || -> f64 { StandardNormal.sample(&mut rng) };
+        let mut ux = Vec::new();
+        let mut uy = Vec::new();
+        for _ in 0..count {
+            ux.push((0..16).map(|_| pattern + noise * draw()).collect());
+            uy.push((0..16).map(|_| noise * draw()).collect());
+        }
+        (ux, uy, vec![vec![0.3; 16]; count])
+    }
+
+    #[test]
+    fn a_steady_pattern_keeps_its_c_tot_and_noise_falls_as_one_over_the_window() {
+        let (ux, uy, n) = windows(0.2, 0.0, 64);
+        for k in [1, 2, 8] {
+            let c = c_tot_merged([4, 4], [2, 2], true, &ux, &uy, &n, k).unwrap();
+            assert!((c - 0.04).abs() < 1e-12, "uniform flow: C_tot = |u|² at any window, got {c}");
+        }
+        // pure noise: C_tot averages to 0 per window, and |C_tot| shrinks like
+        // the variance of a mean over k windows, 1/k
+        let (ux, uy, n) = windows(0.0, 1.0, 4096);
+        let spread = |k: usize| {
+            let blocks: Vec<f64> = (0..ux.len() / k / 8)
+                .map(|b| {
+                    let r = b * k * 8..(b + 1) * k * 8;
+                    c_tot_merged([4, 4], [2, 2], true, &ux[r.clone()], &uy[r.clone()], &n[r], k).unwrap().abs()
+                })
+                .collect();
+            blocks.iter().sum::<f64>() / blocks.len() as f64
+        };
+        let ratio = spread(1) / spread(4);
+        assert!((ratio - 4.0).abs() < 1.2, "noise floor ratio {ratio} for windows 4 times longer");
+        assert!(c_tot_merged([5, 4], [2, 2], true, &ux, &uy, &n, 1).is_none(), "grids that do not divide");
+    }
+}
