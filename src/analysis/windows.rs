@@ -58,9 +58,12 @@ mod tests {
     use rand::rngs::Xoshiro256PlusPlus;
     use rand_distr::{Distribution, StandardNormal};
 
+    /// Per-window fields, [window][cell].
+    type Windows = Vec<Vec<f64>>;
+
     /// Windows of a fixed pattern plus independent noise on a 4×4 grid of
     /// uniform density, merged onto 2×2.
-    fn windows(pattern: f64, noise: f64, count: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    fn windows(pattern: f64, noise: f64, count: usize) -> (Windows, Windows, Windows) {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
         let mut draw = || -> f64 { StandardNormal.sample(&mut rng) };
         let mut ux = Vec::new();
