@@ -110,11 +110,15 @@ fn averaged_columns(columns: &[String]) -> Vec<&String> {
     columns.iter().filter(|c| !c.ends_with("_err") && c.as_str() != "seed").collect()
 }
 
+/// The varied keys that do not make a series: runs differing only in these
+/// are points of one curve against qN.
+pub const WITHIN_SERIES: [&str; 3] = ["run.seed", "collisions.qn", "collisions.q"];
+
 /// Varied keys and their values.
 pub type Values = Vec<(String, toml::Value)>;
 
 /// Rows grouped by the varied values other than `skip` keys, in order of appearance.
-pub fn groups<'a>(rows: &'a [RunRow], skip: &[&str]) -> Vec<(Values, Vec<&'a RunRow>)> {
+pub fn groups<'a>(rows: impl IntoIterator<Item = &'a RunRow>, skip: &[&str]) -> Vec<(Values, Vec<&'a RunRow>)> {
     let mut out: Vec<(Values, Vec<&RunRow>)> = Vec::new();
     for r in rows {
         let key: Vec<(String, toml::Value)> =
@@ -129,14 +133,16 @@ pub fn groups<'a>(rows: &'a [RunRow], skip: &[&str]) -> Vec<(Values, Vec<&'a Run
 
 /// Mean and standard error over seeds (see the module's text).
 pub fn mean_stderr(members: &[&RunRow], column: &str) -> (f64, f64) {
-    let v: Vec<f64> = members.iter().map(|r| r.get(column)).filter(|v| v.is_finite()).collect();
+    let finite: Vec<&&RunRow> = members.iter().filter(|r| r.get(column).is_finite()).collect();
+    let v: Vec<f64> = finite.iter().map(|r| r.get(column)).collect();
     let n = v.len() as f64;
     if v.is_empty() {
         return (f64::NAN, f64::NAN);
     }
     let mean = v.iter().sum::<f64>() / n;
     if v.len() == 1 {
-        return (mean, members[0].get(&format!("{column}_err")));
+        // the one run with a value: its own block error
+        return (mean, finite[0].get(&format!("{column}_err")));
     }
     let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
     (mean, (var / n).sqrt())
@@ -202,7 +208,7 @@ impl Collected {
     pub fn fits(&self) -> Vec<SeriesFit> {
         let mut out = Vec::new();
         let a = &self.plan.analysis;
-        for (key, members) in groups(&self.rows, &["run.seed", "collisions.qn", "collisions.q"]) {
+        for (key, members) in groups(&self.rows, &WITHIN_SERIES) {
             let periodic = members[0].periodic;
             // (observable, transform before fitting, with a baseline)
             type Fitted = (&'static str, fn(f64) -> f64, bool);

@@ -35,8 +35,7 @@ fn runs_of(members: &[&RunRow], column: &str) -> (Vec<(f64, f64)>, Vec<f64>) {
 
 /// (qN, mean, stderr) over seeds at each qN.
 fn means(members: &[&RunRow], column: &str) -> Vec<(f64, f64, f64)> {
-    let rows: Vec<RunRow> = members.iter().map(|r| (*r).clone()).collect();
-    groups(&rows, &["run.seed"])
+    groups(members.iter().copied(), &["run.seed"])
         .iter()
         .map(|(_, m)| {
             let (mean, err) = mean_stderr(m, column);
@@ -81,7 +80,7 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
     if !c.missing.is_empty() {
         let _ = writeln!(md, "Not finished (left out of everything below): {}.\n", c.missing.join(", "));
     }
-    let all = groups(&c.rows, &["run.seed", "collisions.qn", "collisions.q"]);
+    let all = groups(&c.rows, &super::WITHIN_SERIES);
     let mut names = Vec::new();
     for (k, (key, members)) in all.iter().enumerate() {
         let series: Vec<(String, String)> = key.iter().map(|(k, v)| (k.clone(), super::value_text(v))).collect();
@@ -481,8 +480,7 @@ fn travel_table(members: &[&RunRow]) -> String {
          choice, so it is listed run by run; a run whose speed is more than 3 errors from 0 travels.\n\n\
          | qN | roll speed of each seed | travelling runs | first-mode amplitude (mean over seeds) |\n|---|---|---|---|\n",
     );
-    let rows: Vec<RunRow> = members.iter().map(|r| (*r).clone()).collect();
-    for (_, runs) in groups(&rows, &["run.seed"]) {
+    for (_, runs) in groups(members.iter().copied(), &["run.seed"]) {
         let speeds: Vec<String> = runs.iter().map(|r| pm(r.get("roll_speed"), r.get("roll_speed_err"))).collect();
         let moving = runs.iter().filter(|r| r.get("roll_speed").abs() > 3.0 * r.get("roll_speed_err")).count();
         let (amp, amp_err) = mean_stderr(&runs, "roll_mode_amplitude");

@@ -197,8 +197,9 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                 .ok_or_else(|| {
                     CliError::Failure(format!("run {} is being run by another process right now", entry.name))
                 })?;
+            let slot = crate::sweep::inspect(&entry.out, &config, &lock);
             _held_lock = Some(lock);
-            match crate::sweep::inspect(&entry.out, &config, _held_lock.as_ref().expect("just taken")) {
+            match slot {
                 crate::sweep::Slot::Finished => {
                     if !args.quiet {
                         eprintln!("run {} in {} has finished already", entry.name, entry.out.display());

@@ -147,18 +147,22 @@ impl Overall {
 }
 
 fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> {
+    // a first look, to report; each worker looks again under the run's lock
     let mut todo = Vec::new();
-    let mut finished = 0;
+    let (mut finished, mut resuming) = (0, 0);
     for r in &plan.runs {
         match peek(&dir.join("runs").join(&r.name), &r.config) {
             Slot::Finished => finished += 1,
-            slot => todo.push((r, matches!(slot, Slot::Resume(_)))),
+            Slot::Resume(_) => {
+                resuming += 1;
+                todo.push(r);
+            }
+            Slot::Fresh => todo.push(r),
         }
     }
-    let resuming = todo.iter().filter(|(_, resumable)| *resumable).count();
     let jobs = args.jobs.unwrap_or_else(default_jobs).min(todo.len().max(1));
     let cycles = |r: &crate::sweep::PlannedRun| (r.config.run.warmup_cycles + r.config.run.cycles) as f64;
-    let total: f64 = todo.iter().map(|(r, _)| cycles(r)).sum();
+    let total: f64 = todo.iter().map(|r| cycles(r)).sum();
     if !args.quiet {
         eprintln!(
             "granconv {}: sweep `{}`, {} runs in {} ({} finished already, {} to continue from checkpoints), {} at once",
@@ -185,7 +189,6 @@ fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> 
     let next = AtomicUsize::new(0);
     let completed = AtomicUsize::new(finished);
     let failures = Mutex::new(Vec::<String>::new());
-    let todo = Mutex::new(todo.into_iter().map(Some).collect::<Vec<_>>());
     let count = plan.runs.len();
     let start = Instant::now();
     std::thread::scope(|scope| {
@@ -198,9 +201,7 @@ fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> 
                         break;
                     }
                     let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some((run, _)) = todo.lock().expect("no panics").get_mut(k).and_then(Option::take) else {
-                        break;
-                    };
+                    let Some(run) = todo.get(k) else { break };
                     let out = dir.join("runs").join(&run.name);
                     let lock = match RunLock::try_acquire(&out) {
                         Ok(Some(lock)) => lock,

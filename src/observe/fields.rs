@@ -434,11 +434,12 @@ impl Observer for FieldSampler {
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             kinetic += s.vx * s.vx + s.vy * s.vy;
-            self.window_main.add(self.main.cell_of(s.x, s.y), s.vx, s.vy);
+            let cell = self.main.cell_of(s.x, s.y);
+            self.window_main.add(cell, s.vx, s.vy);
             self.window_circ.add(self.circ.cell_of(s.x, s.y), s.vx, s.vy);
             self.window_corr.add(self.corr.cell_of(s.x, s.y), s.vx, s.vy);
             if self.periodic_x {
-                self.roll_column_vy[self.main.cell_of(s.x, s.y) % self.main.nx] += s.vy;
+                self.roll_column_vy[cell % self.main.nx] += s.vy;
             }
         }
         if self.periodic_x {
