@@ -2,12 +2,10 @@
 //! reproducibility. Bad configs are fixtures with the expected message beside
 //! each (tests/fixtures/configs/bad/NAME.toml and NAME.expected).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::granconv;
 
-fn granconv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
-}
+use std::path::{Path, PathBuf};
 
 fn fixtures(kind: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/configs").join(kind)

@@ -1,10 +1,12 @@
 //! Measurements against theory and identities, and the files they go into,
 //! read back as a user's tools would.
 
+mod common;
+use common::granconv;
+
 use granconv::io::config::Config;
 use granconv::run::{RunResult, execute};
 use std::path::Path;
-use std::process::Command;
 
 fn run(sets: &[&str]) -> RunResult {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -76,10 +78,6 @@ fn window_scalars_are_consistent_with_the_run_and_the_engine() {
     let f = &m.fields;
     let total: f64 = f.mean_count.iter().sum();
     assert!((total - 400.0).abs() < 1e-9, "{total}");
-}
-
-fn granconv(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
 }
 
 fn short_channel(out: &Path, extra: &[&str]) {

@@ -17,18 +17,13 @@ pub struct PlotArgs {
 
 pub fn run(args: PlotArgs) -> Result<(), CliError> {
     if args.dir.join("plan.json").exists() {
-        let collected = crate::analysis::collect(&args.dir).map_err(CliError::Input)?;
-        if collected.rows.is_empty() {
-            return Err(CliError::Failure(format!("no run in {} has finished yet", args.dir.display())));
-        }
+        let collected = super::collect_cmd::finished_runs(&args.dir)?;
         if args.runs {
             for r in &collected.rows {
                 run_pictures(&args.dir.join("runs").join(&r.name))?;
             }
         }
-        let fits = collected.fits();
-        let names = crate::analysis::report::write(&args.dir, &collected, &fits)
-            .map_err(|e| CliError::Failure(format!("cannot draw: {e}")))?;
+        let (_, names) = super::collect_cmd::figures(&args.dir, &collected)?;
         for name in names {
             println!("{}", args.dir.join(format!("{name}.png")).display());
         }

@@ -434,7 +434,8 @@ impl Config {
     }
 }
 
-fn first_line(s: &str) -> String {
+/// The first line of an error message, trimmed (messages stay one line).
+pub(crate) fn first_line(s: &str) -> String {
     s.lines().next().unwrap_or("").trim().to_string()
 }
 

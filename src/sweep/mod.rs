@@ -19,7 +19,7 @@
 pub mod presets;
 pub mod slurm;
 
-use crate::io::config::{Config, ConfigError};
+use crate::io::config::{Config, ConfigError, first_line};
 use crate::io::output::{OutputError, write_atomic};
 use crate::run::RunState;
 use serde::{Deserialize, Serialize};
@@ -329,10 +329,6 @@ impl Plan {
         }
         Ok(plan)
     }
-}
-
-fn first_line(s: &str) -> String {
-    s.lines().next().unwrap_or("").trim().to_string()
 }
 
 /// One line of a manifest.
