@@ -1,3 +1,8 @@
+//! The `granconv` command: arguments, progress display and exit codes over
+//! the `granconv` library.
+
+mod cli;
+
 fn main() {
-    std::process::exit(granconv::cli::main());
+    std::process::exit(cli::main());
 }

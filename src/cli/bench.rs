@@ -3,9 +3,9 @@
 //! after a warm-up that brings the gas to its steady state.
 
 use super::CliError;
-use crate::engine::{Simulation, Stop};
-use crate::io::config::Config;
-use crate::run::thread_cpu_seconds;
+use granconv::engine::{Simulation, Stop};
+use granconv::io::config::Config;
+use granconv::run::thread_cpu_seconds;
 use clap::Args;
 
 #[derive(Args, Debug)]

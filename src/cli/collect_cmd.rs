@@ -2,8 +2,8 @@
 //! sweep folder (also done at the end of `granconv sweep`).
 
 use super::CliError;
-use crate::analysis::{Collected, SeriesFit, collect, report};
-use crate::io::output::write_atomic;
+use granconv::analysis::{Collected, SeriesFit, collect, report};
+use granconv::io::output::write_atomic;
 use clap::Args;
 use std::path::{Path, PathBuf};
 

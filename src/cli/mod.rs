@@ -61,27 +61,21 @@ impl CliError {
     }
 }
 
-impl From<crate::io::config::ConfigError> for CliError {
-    fn from(e: crate::io::config::ConfigError) -> Self {
-        CliError::Input(format!("bad config: {e}"))
-    }
-}
-
-impl From<crate::io::output::OutputError> for CliError {
-    fn from(e: crate::io::output::OutputError) -> Self {
+impl From<granconv::Error> for CliError {
+    fn from(e: granconv::Error) -> Self {
         if e.is_bad_input() { CliError::Input(e.to_string()) } else { CliError::Failure(e.to_string()) }
     }
 }
 
-impl From<crate::run::JobError> for CliError {
-    fn from(e: crate::run::JobError) -> Self {
-        match e {
-            crate::run::JobError::Init(e) => CliError::Input(e.to_string()),
-            crate::run::JobError::BadCheckpoint(m) => {
-                CliError::Input(format!("the checkpoint does not fit this run: {m}"))
-            }
-            e => CliError::Failure(e.to_string()),
-        }
+impl From<granconv::io::config::ConfigError> for CliError {
+    fn from(e: granconv::io::config::ConfigError) -> Self {
+        granconv::Error::from(e).into()
+    }
+}
+
+impl From<granconv::io::output::OutputError> for CliError {
+    fn from(e: granconv::io::output::OutputError) -> Self {
+        granconv::Error::from(e).into()
     }
 }
 
@@ -113,8 +107,6 @@ pub fn main() -> i32 {
         }
     }
 }
-
-pub use run_cmd::CHECKPOINT;
 
 pub(crate) fn default_runs_dir() -> PathBuf {
     PathBuf::from("runs")

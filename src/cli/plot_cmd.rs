@@ -50,11 +50,11 @@ fn run_pictures(dir: &Path) -> Result<Vec<String>, CliError> {
     };
     let (width, height, qn) = (number("width")?, number("height")?, number("qn")?);
     let periodic = summary["config"]["walls"]["sides"].as_str() == Some("periodic");
-    let stored = crate::io::npz::read_fields(&dir.join("fields.npz"), width, height).map_err(CliError::Input)?;
-    let written = crate::plot::run_pictures(
+    let stored = granconv::io::npz::read_fields(&dir.join("fields.npz"), width, height).map_err(CliError::Input)?;
+    let written = granconv::plot::run_pictures(
         dir,
         &stored.field,
-        crate::plot::WindowSeries { ux: &stored.window_ux, uy: &stored.window_uy, density: &stored.window_density },
+        granconv::plot::WindowSeries { ux: &stored.window_ux, uy: &stored.window_uy, density: &stored.window_density },
         periodic,
         &format!("qN = {qn}"),
     )

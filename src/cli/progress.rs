@@ -1,7 +1,7 @@
 //! Progress: a bar with rate and ETA on a terminal, plain log lines (every
 //! 10% and at least every minute) when stderr is a file, as under Slurm.
 
-use crate::run::{Phase, Progress};
+use granconv::run::{Phase, Progress};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::time::{Duration, Instant};

@@ -4,10 +4,10 @@
 //! channel, P_x exactly zero. Exits 1 at the first violation.
 
 use super::CliError;
-use crate::boundary::SideWalls;
-use crate::engine::{Simulation, Stop};
-use crate::io::config::Config;
-use crate::run::thread_cpu_seconds;
+use granconv::boundary::SideWalls;
+use granconv::engine::{Simulation, Stop};
+use granconv::io::config::Config;
+use granconv::run::thread_cpu_seconds;
 use clap::Args;
 
 #[derive(Args, Debug)]

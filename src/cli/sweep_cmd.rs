@@ -3,10 +3,11 @@
 //! Started again, it skips finished runs, continues interrupted ones from
 //! their checkpoints and redoes half-written ones.
 
-use super::run_cmd::{Job, interrupt_flag, run_job};
+use super::run_cmd::interrupt_flag;
 use super::{CliError, collect_cmd};
-use crate::run::Progress;
-use crate::sweep::{Plan, RunLock, Slot, SweepError, inspect, peek, presets, slurm};
+use granconv::run::Progress;
+use granconv::run_folder::{Job, RunLock, Slot, inspect, peek, run_job};
+use granconv::sweep::{Plan, SweepError, presets, slurm};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -103,7 +104,7 @@ fn emit_slurm(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError>
     let logs = abs.join("logs");
     std::fs::create_dir_all(&logs).map_err(|e| CliError::Failure(format!("cannot create {}: {e}", logs.display())))?;
     let script = abs.join("sweep.sbatch");
-    crate::io::output::write_atomic(&script, slurm::script(plan, &abs, &options).as_bytes())?;
+    granconv::io::output::write_atomic(&script, slurm::script(plan, &abs, &options).as_bytes())?;
     println!("{} runs planned in {}", plan.runs.len(), dir.display());
     println!("submit:   sbatch {}", script.display());
     println!(
@@ -161,7 +162,7 @@ fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> 
         }
     }
     let jobs = args.jobs.unwrap_or_else(default_jobs).min(todo.len().max(1));
-    let cycles = |r: &crate::sweep::PlannedRun| (r.config.run.warmup_cycles + r.config.run.cycles) as f64;
+    let cycles = |r: &granconv::sweep::PlannedRun| (r.config.run.warmup_cycles + r.config.run.cycles) as f64;
     let total: f64 = todo.iter().map(|r| cycles(r)).sum();
     if !args.quiet {
         eprintln!(
@@ -250,7 +251,7 @@ fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> 
                         }
                         Err(_) if interrupt.load(Ordering::Relaxed) => {}
                         Err(e) => {
-                            let (CliError::Input(m) | CliError::Failure(m)) = e;
+                            let m = e.to_string();
                             o.say(&format!("run {} failed: {m}", run.name));
                             failures.lock().expect("no panics").push(format!("{}: {m}", run.name));
                         }

@@ -2,8 +2,8 @@
 //! as CSV and Markdown with a figure per check, and fails if any check fails.
 
 use super::CliError;
-use crate::io::output::OutputDir;
-use crate::validate::{Level, markdown, run_checks};
+use granconv::io::output::OutputDir;
+use granconv::validate::{Level, markdown, run_checks};
 use clap::Args;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -33,9 +33,9 @@ pub struct ValidateArgs {
 pub fn run(args: ValidateArgs) -> Result<(), CliError> {
     let level = if args.full { Level::Full } else { Level::Quick };
     if let Some(only) = &args.only
-        && !crate::validate::all_checks().iter().any(|(name, _)| name.contains(only.as_str()))
+        && !granconv::validate::all_checks().iter().any(|(name, _)| name.contains(only.as_str()))
     {
-        let names: Vec<&str> = crate::validate::all_checks().iter().map(|c| c.0).collect();
+        let names: Vec<&str> = granconv::validate::all_checks().iter().map(|c| c.0).collect();
         return Err(CliError::Input(format!("no check matches --only {only}; the checks are {}", names.join(", "))));
     }
     let mut dir = OutputDir::open(&args.out, args.force)?;
@@ -52,7 +52,7 @@ pub fn run(args: ValidateArgs) -> Result<(), CliError> {
     let rows: Vec<_> = outcomes.iter().flat_map(|o| o.rows.iter().cloned()).collect();
     for o in &outcomes {
         let f = &o.figure;
-        crate::plot::xy_plot(dir.path(), &f.name, &f.title, &f.x_label, &f.y_label, &f.series)
+        granconv::plot::xy_plot(dir.path(), &f.name, &f.title, &f.x_label, &f.y_label, &f.series)
             .map_err(|e| CliError::Failure(format!("cannot draw {}: {e}", f.name)))?;
     }
     let table = markdown(&rows);
@@ -63,7 +63,7 @@ pub fn run(args: ValidateArgs) -> Result<(), CliError> {
     );
     let figures: String = outcomes.iter().map(|o| format!("\n![{0}]({0}.png)\n", o.figure.name)).collect();
     dir.write("validation.md", format!("{header}{table}{figures}").as_bytes())?;
-    dir.write("validation.csv", crate::validate::csv(&rows).as_bytes())?;
+    dir.write("validation.csv", granconv::validate::csv(&rows).as_bytes())?;
     dir.keep();
     println!("{table}");
     let failed = rows.iter().filter(|r| !r.pass).count();

@@ -1,10 +1,12 @@
-//! The initial state (MODEL.md, "Time and cycles"): random non-overlapping
+//! The initial state (docs/MODEL.md, "Time and cycles"): random non-overlapping
 //! positions, Maxwellian velocities at the wall temperature, and total
 //! horizontal momentum set exactly to zero (a drift would fake a travelling
 //! roll, and nothing in the system can remove it).
 
-use super::{Disk, Params, RADIUS, SIGMA, vx_to_fixed};
 use crate::boundary::SideWalls;
+use crate::disk::{Disk, EV_NONE, px_to_fixed};
+use crate::kind::ParticleKind;
+use crate::simulation::Params;
 use rand::RngExt;
 use rand_distr::StandardNormal;
 
@@ -14,74 +16,89 @@ pub enum InitError {
         "cannot place {n} disks without overlap in a {width:.4} x {height:.4} box (area fraction {fraction:.4}); at most {fit} fit on a triangular lattice: lower system.n or system.area_fraction"
     )]
     TooDense { n: usize, width: f64, height: f64, fraction: f64, fit: usize },
+    #[error("bad particle kind: {0}")]
+    BadKind(String),
 }
 
 /// Random sequential addition works up to its jamming limit (0.547 in 2D);
 /// above this fraction the disks go on random sites of a triangular lattice.
 const RANDOM_PLACEMENT_LIMIT: f64 = 0.40;
 
-pub fn initial_disks<R: rand::Rng>(p: &Params, rng: &mut R) -> Result<Vec<Disk>, InitError> {
-    let fraction = p.n as f64 * std::f64::consts::PI * SIGMA * SIGMA / (4.0 * p.width * p.height);
+/// Disks of the given kind placed without overlap (every disk is placed as
+/// if it had the largest diameter, so any mixture starts apart), with
+/// Maxwellian velocities, v ~ N(0, T/m) per component, and Σ m v_x = 0
+/// exactly. Returns the disks and the kind's per-disk data in the same
+/// order.
+pub fn initial_disks<K: ParticleKind, R: rand::Rng>(
+    p: &Params,
+    mut kind: K,
+    rng: &mut R,
+) -> Result<(Vec<Disk>, K), InitError> {
+    let diameter = kind.max_diameter();
+    let fraction = p.n as f64 * std::f64::consts::PI * diameter * diameter / (4.0 * p.width * p.height);
     let positions = if fraction < RANDOM_PLACEMENT_LIMIT {
-        random_positions(p, rng).map_or_else(|| lattice_positions(p, fraction, rng), Ok)?
+        random_positions(p, diameter, rng).map_or_else(|| lattice_positions(p, diameter, fraction, rng), Ok)?
     } else {
-        lattice_positions(p, fraction, rng)?
+        lattice_positions(p, diameter, fraction, rng)?
     };
-    let mut positions = positions;
     // neighbours in space are neighbours in memory: fewer cache misses
-    positions.sort_by(|a, b| {
-        let key = |q: &[f64; 2]| ((q[1] / 4.0).floor(), q[0]);
-        key(a).partial_cmp(&key(b)).unwrap()
-    });
+    // (a stable sort of the indices: disk k keeps its kind's data)
+    let key = |q: &[f64; 2]| ((q[1] / 4.0).floor(), q[0]);
+    let mut order: Vec<u32> = (0..p.n as u32).collect();
+    order.sort_by(|&a, &b| key(&positions[a as usize]).partial_cmp(&key(&positions[b as usize])).unwrap());
+    kind.permute(&order);
 
-    let sd = p.wall_temperature.sqrt();
-    let mut disks: Vec<Disk> = positions
-        .into_iter()
-        .map(|[x, y]| {
+    let mut disks: Vec<Disk> = order
+        .iter()
+        .enumerate()
+        .map(|(k, &old)| {
+            let [x, y] = positions[old as usize];
+            let sd = (p.wall_temperature * kind.inverse_mass(k)).sqrt();
             let vx: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
             let vy: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
-            Disk { x, y, vy, t: 0.0, vxq: vx_to_fixed(vx), ..Default::default() }
+            Disk { x, y, vy, t: 0.0, pxq: px_to_fixed(kind.mass(k) * vx), ..Default::default() }
         })
         .collect();
     zero_momentum_x(&mut disks);
     for (k, d) in disks.iter_mut().enumerate() {
         d.id = k as u32;
-        d.partner = super::EV_NONE;
+        d.partner = EV_NONE;
     }
-    Ok(disks)
+    Ok((disks, kind))
 }
 
-/// Subtracts the mean x velocity in exact integer arithmetic, spreading the
-/// remainder of the division one unit at a time, so Σ vx is exactly 0.
+/// Subtracts the mean x momentum in exact integer arithmetic, spreading the
+/// remainder of the division one unit at a time, so Σ p_x is exactly 0.
 fn zero_momentum_x(disks: &mut [Disk]) {
     let n = disks.len() as i128;
     if n == 0 {
         return;
     }
-    let total: i128 = disks.iter().map(|d| d.vxq as i128).sum();
+    let total: i128 = disks.iter().map(|d| d.pxq as i128).sum();
     let mean = total.div_euclid(n);
     let remainder = total.rem_euclid(n) as usize;
     for (k, d) in disks.iter_mut().enumerate() {
-        d.vxq -= mean as i64 + i64::from(k < remainder);
+        d.pxq -= mean as i64 + i64::from(k < remainder);
     }
 }
 
-fn x_range(p: &Params) -> (f64, f64) {
+fn x_range(p: &Params, radius: f64) -> (f64, f64) {
     match p.sides {
-        SideWalls::Elastic => (RADIUS, p.width - RADIUS),
+        SideWalls::Elastic => (radius, p.width - radius),
         SideWalls::Periodic => (0.0, p.width),
     }
 }
 
 /// Random sequential addition with a hash grid of 1σ cells; None when it jams.
-fn random_positions<R: rand::Rng>(p: &Params, rng: &mut R) -> Option<Vec<[f64; 2]>> {
-    let (x0, x1) = x_range(p);
-    let (y0, y1) = (RADIUS, p.height - RADIUS);
+fn random_positions<R: rand::Rng>(p: &Params, diameter: f64, rng: &mut R) -> Option<Vec<[f64; 2]>> {
+    let radius = 0.5 * diameter;
+    let (x0, x1) = x_range(p, radius);
+    let (y0, y1) = (radius, p.height - radius);
     if x1 <= x0 || y1 < y0 {
         return None;
     }
-    let nx = (p.width / SIGMA).floor().max(1.0) as usize;
-    let ny = (p.height / SIGMA).floor().max(1.0) as usize;
+    let nx = (p.width / diameter).floor().max(1.0) as usize;
+    let ny = (p.height / diameter).floor().max(1.0) as usize;
     let (cw, ch) = (p.width / nx as f64, p.height / ny as f64);
     let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
     let mut placed: Vec<[f64; 2]> = Vec::with_capacity(p.n);
@@ -117,7 +134,7 @@ fn random_positions<R: rand::Rng>(p: &Params, rng: &mut R) -> Option<Vec<[f64; 2
                         ddx = ddx.min(p.width - ddx);
                     }
                     let ddy = y - q[1];
-                    if ddx * ddx + ddy * ddy < SIGMA * SIGMA * (1.0 + 1e-9) {
+                    if ddx * ddx + ddy * ddy < diameter * diameter * (1.0 + 1e-9) {
                         free = false;
                         break 'search;
                     }
@@ -134,15 +151,20 @@ fn random_positions<R: rand::Rng>(p: &Params, rng: &mut R) -> Option<Vec<[f64; 2
 
 /// N randomly chosen sites of a triangular lattice with spacing slightly
 /// above σ; an error when the box holds fewer than N sites.
-fn lattice_positions<R: rand::Rng>(p: &Params, fraction: f64, rng: &mut R) -> Result<Vec<[f64; 2]>, InitError> {
+fn lattice_positions<R: rand::Rng>(
+    p: &Params,
+    diameter: f64,
+    fraction: f64,
+    rng: &mut R,
+) -> Result<Vec<[f64; 2]>, InitError> {
     // the widest triangular lattice that still has N sites, so that disks
     // start apart (a lattice of touching disks would collide all at once)
     let area_per_site = (p.width * p.height) / p.n as f64;
-    let mut spacing = (2.0 * area_per_site / 3f64.sqrt()).sqrt().max(SIGMA * (1.0 + 1e-6));
-    let mut sites = lattice_sites(p, spacing);
-    while sites.len() < p.n && spacing > SIGMA * (1.0 + 1e-6) {
-        spacing = (spacing * 0.995).max(SIGMA * (1.0 + 1e-6));
-        sites = lattice_sites(p, spacing);
+    let mut spacing = (2.0 * area_per_site / 3f64.sqrt()).sqrt().max(diameter * (1.0 + 1e-6));
+    let mut sites = lattice_sites(p, 0.5 * diameter, spacing);
+    while sites.len() < p.n && spacing > diameter * (1.0 + 1e-6) {
+        spacing = (spacing * 0.995).max(diameter * (1.0 + 1e-6));
+        sites = lattice_sites(p, 0.5 * diameter, spacing);
     }
     if sites.len() < p.n {
         return Err(InitError::TooDense { n: p.n, width: p.width, height: p.height, fraction, fit: sites.len() });
@@ -157,11 +179,11 @@ fn lattice_positions<R: rand::Rng>(p: &Params, fraction: f64, rng: &mut R) -> Re
 }
 
 /// The sites of a triangular lattice with the given spacing in the box.
-fn lattice_sites(p: &Params, spacing: f64) -> Vec<[f64; 2]> {
+fn lattice_sites(p: &Params, radius: f64, spacing: f64) -> Vec<[f64; 2]> {
     let row_height = spacing * 3f64.sqrt() / 2.0;
-    let (x0, x1) = x_range(p);
+    let (x0, x1) = x_range(p, radius);
     let periodic = p.sides == SideWalls::Periodic;
-    let (y0, y1) = (RADIUS, p.height - RADIUS);
+    let (y0, y1) = (radius, p.height - radius);
     let mut sites = Vec::new();
     if y1 >= y0 && x1 > x0 {
         let rows = ((y1 - y0) / row_height).floor() as usize + 1;

@@ -21,7 +21,6 @@ pub mod slurm;
 
 use crate::io::config::{Config, ConfigError, first_line};
 use crate::io::output::{OutputError, write_atomic};
-use crate::run::RunState;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -364,77 +363,6 @@ pub fn manifest_entry(path: &Path, index: usize) -> Result<ManifestEntry, String
         return Err(format!("{}: line for index {index} says index {i}", path.display()));
     }
     Ok(ManifestEntry { index, name: name.to_string(), out: base.join(out), config: base.join(config) })
-}
-
-/// What a run folder of a sweep holds.
-pub enum Slot {
-    /// summary.json is there, for this config.
-    Finished,
-    /// An interrupted run of this config, with its checkpoint.
-    Resume(Box<RunState>),
-    /// Nothing usable: start from scratch.
-    Fresh,
-}
-
-/// Looks at a run folder without changing it: whether it has finished, can
-/// be continued, or must start from scratch.
-pub fn peek(dir: &Path, config: &Config) -> Slot {
-    if !dir.exists() {
-        return Slot::Fresh;
-    }
-    let same_config =
-        std::fs::read_to_string(dir.join("config.toml")).ok().as_deref() == Some(config.to_toml().as_str());
-    if same_config && dir.join("summary.json").is_file() {
-        return Slot::Finished;
-    }
-    if same_config
-        && let Ok(state) = crate::io::checkpoint::read(&dir.join(crate::cli::CHECKPOINT))
-        && state.config == *config
-    {
-        return Slot::Resume(Box::new(state));
-    }
-    Slot::Fresh
-}
-
-/// Like [`peek`], but a folder left half-written (no summary.json and no
-/// usable checkpoint, or a config that is not this one) is cleared so the run
-/// starts from scratch. Call it only holding the run's [`RunLock`].
-pub fn inspect(dir: &Path, config: &Config, _lock: &RunLock) -> Slot {
-    let slot = peek(dir, config);
-    if matches!(slot, Slot::Fresh) && dir.exists() {
-        let _ = std::fs::remove_dir_all(dir);
-    }
-    slot
-}
-
-/// An exclusive lock on one run of a sweep (`flock` on `runs/.NAME.lock`),
-/// so that two processes (a sweep started twice, a Slurm array resubmitted
-/// while the first still runs) never work on the same run folder. It is
-/// released when dropped, or when the process dies.
-pub struct RunLock {
-    _file: std::fs::File,
-}
-
-impl RunLock {
-    /// The lock of the run in `dir`, or None when another process holds it.
-    pub fn try_acquire(dir: &Path) -> std::io::Result<Option<RunLock>> {
-        use std::os::fd::AsRawFd;
-        let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-        let parent = dir.parent().unwrap_or(Path::new("."));
-        std::fs::create_dir_all(parent)?;
-        let file = std::fs::OpenOptions::new()
-            .create(true)
-            .truncate(false)
-            .write(true)
-            .open(parent.join(format!(".{name}.lock")))?;
-        // SAFETY: flock on a descriptor we own; it does not touch memory.
-        let rc = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
-        if rc == 0 {
-            return Ok(Some(RunLock { _file: file }));
-        }
-        let err = std::io::Error::last_os_error();
-        if err.raw_os_error() == Some(libc::EWOULDBLOCK) { Ok(None) } else { Err(err) }
-    }
 }
 
 #[cfg(test)]

@@ -1,0 +1,89 @@
+//! One disk's record, its pending event, and the fixed-point x momentum.
+//!
+//! A disk is stored as of its own last update time `t` (lazy update): the
+//! engine moves a disk only when an event involves it. Everything an event
+//! needs of a disk sits in one 64-byte cache line.
+
+use serde::{Deserialize, Serialize};
+
+/// Fixed-point scale of x momenta: 2⁴⁴ units per unit momentum (m σ / τ).
+/// That resolves 6e-14 and holds momenta up to 5e5, far beyond any granular
+/// gas.
+pub(crate) const PX_SCALE: f64 = 17_592_186_044_416.0;
+pub(crate) const PX_UNIT: f64 = 1.0 / PX_SCALE;
+
+/// A momentum in the fixed-point units of [`Disk`]'s x momentum.
+#[inline(always)]
+pub(crate) fn px_to_fixed(p: f64) -> i64 {
+    (p * PX_SCALE).round() as i64
+}
+
+/// One disk, stored as of its own last update time `t`, with its shell and
+/// its pending event.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[repr(C, align(64))]
+pub struct Disk {
+    pub x: f64,
+    pub y: f64,
+    pub vy: f64,
+    pub t: f64,
+    /// x momentum m·v_x in fixed point (integer multiples of 2⁻⁴⁴): every
+    /// pair impulse moves one integer from one disk to the other, so Σ p_x
+    /// is exact whatever the masses.
+    pub(crate) pxq: i64,
+    /// Centre of the square shell (single precision is plenty: only the
+    /// same stored value must be used everywhere).
+    pub(crate) shell: [f32; 2],
+    /// Number of velocity changes so far: pair events predicted against an
+    /// older count are stale.
+    pub(crate) count: u32,
+    /// The pending event: a partner index below N, or one of the `EV_`
+    /// codes.
+    pub(crate) partner: u32,
+    /// The partner's count when the event was predicted.
+    pub(crate) partner_count: u32,
+    /// Number of the disk in the initial state (disks are renumbered to
+    /// keep neighbours close in memory).
+    pub id: u32,
+}
+
+/// Position and velocity of one disk at a given time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskState {
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+}
+
+/// A disk's three candidate next events, as absolute times: the earliest
+/// pair collision (partner in `Disk::partner`), wall hit (`wall_kind`, an
+/// `EV_` code) and shell exit. Keeping them apart lets a shell rebuild
+/// recompute only the shell exit and the pairs with new neighbours, and a
+/// stale pair event only the pairs: the walls depend on the trajectory
+/// alone, which neither changes.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+#[repr(C, align(32))]
+pub(crate) struct EventCache {
+    pub pair: f64,
+    pub wall: f64,
+    pub shell: f64,
+    pub wall_kind: u32,
+}
+
+impl EventCache {
+    pub const NONE: EventCache =
+        EventCache { pair: f64::INFINITY, wall: f64::INFINITY, shell: f64::INFINITY, wall_kind: EV_NONE };
+
+    #[inline(always)]
+    pub fn earliest(&self) -> f64 {
+        self.pair.min(self.wall).min(self.shell)
+    }
+}
+
+/// Event codes: what a disk's pending wall event is (and "no partner").
+pub(crate) const EV_BOTTOM: u32 = u32::MAX - 1;
+pub(crate) const EV_TOP: u32 = u32::MAX - 2;
+pub(crate) const EV_LEFT: u32 = u32::MAX - 3;
+pub(crate) const EV_RIGHT: u32 = u32::MAX - 4;
+pub(crate) const EV_NONE: u32 = u32::MAX;

@@ -1,0 +1,255 @@
+//! Neighbour shells and the spatial order of the disks: the bookkeeping
+//! that replaces cell crossings (ARCHITECTURE.md, "The engine's design").
+//!
+//! Each disk owns a square shell of half-side s centred ahead of it when
+//! built; disks whose shells come within their contact distance are
+//! neighbours (symmetric lists). Leaving the shell is the only bookkeeping
+//! event. Every 50 events per disk (`RENUMBER_EVERY`) the disks are renumbered
+//! along a Z-order curve of their shell cells, so that disks near in space
+//! are near in memory.
+
+use crate::flight::{time_to_fall, time_to_leave_linear, time_to_rise};
+use crate::kind::ParticleKind;
+use crate::simulation::Simulation;
+
+/// How far ahead of a disk its new shell is centred, as a fraction of the
+/// shell's half-side (0: centred on the disk).
+const SHELL_LEAD: f64 = 0.9;
+
+/// Interleaves the bits of x and y (Z-order curve).
+fn morton(x: u32, y: u32) -> u64 {
+    fn spread(v: u32) -> u64 {
+        let mut v = v as u64;
+        v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
+        v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
+        v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
+        v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+        v = (v | (v << 1)) & 0x5555_5555_5555_5555;
+        v
+    }
+    spread(x) | (spread(y) << 1)
+}
+
+impl<K: ParticleKind> Simulation<K> {
+    /// Gives disk i a new shell centred on where it is now, and refreshes
+    /// the neighbour lists on both sides.
+    pub(crate) fn rebuild_shell(&mut self, i: usize) {
+        if self.periodic {
+            let w = self.params.width;
+            let d = self.disk_mut(i);
+            if d.x >= w {
+                d.x -= w;
+            } else if d.x < 0.0 {
+                d.x += w;
+            }
+        }
+        let d = *self.disk(i);
+        let vx = self.vx(i);
+        if self.grid.contains(i) {
+            self.grid.remove(i);
+        }
+        // centre the shell ahead of the disk, along its velocity: a straight
+        // path then crosses more of the square before the next rebuild
+        let lead = SHELL_LEAD * self.params.shell / vx.abs().max(d.vy.abs()).max(1e-300);
+        // (kept unwrapped next to the disk; wrapped only to find its cell)
+        let c32 = [(d.x + lead * vx) as f32, (d.y + lead * d.vy) as f32];
+        self.disk_mut(i).shell = c32;
+        let c = self.shell_centre(i);
+        let cell = self.shell_cell(c);
+        self.grid.insert(i, cell, c32[0], c32[1]);
+        if !self.params.pair_collisions {
+            self.predict_shell(i);
+            self.schedule(i);
+            return;
+        }
+        // remember the old neighbours: their pair times are already known
+        self.mark_epoch = self.mark_epoch.wrapping_add(1);
+        let epoch = self.mark_epoch;
+        for &j in self.neighbors.of(i) {
+            self.marks[j as usize] = epoch;
+        }
+        self.neighbors.detach(i);
+        self.link_neighbors(i, cell, c);
+        self.predict_shell(i);
+        self.predict_new_pairs(i, epoch);
+        self.schedule(i);
+    }
+
+    /// Adds the pairs (i, k) of overlapping shells, for all k in the grid.
+    fn link_neighbors(&mut self, i: usize, cell: usize, c: [f64; 2]) {
+        let reach = 2.0 * self.params.shell;
+        let w = self.params.width;
+        let periodic = self.periodic;
+        let kind = &self.state.disks.kind;
+        let neighbors = &mut self.neighbors;
+        self.grid.for_each_around(cell, |m| {
+            let k = m.id as usize;
+            if k == i {
+                return;
+            }
+            let mut dx = (c[0] - m.x as f64).abs();
+            if periodic {
+                dx = dx.rem_euclid(w);
+                dx = dx.min(w - dx);
+            }
+            // two centres each within `shell` of a square's middle can touch
+            // only if the gap between the squares grown by 2·shell is below
+            // their contact distance
+            let ex = (dx - reach).max(0.0);
+            let ey = ((c[1] - m.y as f64).abs() - reach).max(0.0);
+            let contact = kind.contact(i, k);
+            neighbors.link_if(i, k, ex * ex + ey * ey < contact * contact * (1.0 + 1e-9));
+        });
+    }
+
+    /// Puts disk i's current shell into the grid and links it with the
+    /// shells already there.
+    pub(crate) fn insert_shell(&mut self, i: usize) {
+        let c32 = self.disk(i).shell;
+        let c = self.shell_centre(i);
+        let cell = self.shell_cell(c);
+        self.grid.insert(i, cell, c32[0], c32[1]);
+        if self.params.pair_collisions {
+            self.link_neighbors(i, cell, c);
+        }
+    }
+
+    /// Renumbers the disks along a Z-order curve of their shell cells, so
+    /// that disks near in space are near in memory and an event touches few
+    /// cache lines. Flows (convection rolls) scramble any order within a few
+    /// cycles; doing this every few dozen events per disk costs about 1%.
+    /// The trajectory does not depend on the numbering.
+    pub(crate) fn renumber_spatially(&mut self) {
+        let n = self.n();
+        let nx = self.grid.cells().0;
+        let keys: Vec<u64> = (0..n)
+            .map(|i| {
+                let cell = self.shell_cell(self.shell_centre(i));
+                morton((cell % nx) as u32, (cell / nx) as u32)
+            })
+            .collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
+        order.sort_unstable_by_key(|&i| (keys[i as usize], i));
+        self.renumber(&order);
+    }
+
+    /// Renumbers the disks: new disk k is old disk `order[k]`. The ground
+    /// state is permuted as one set; the derived indexes are renamed or
+    /// rebuilt.
+    pub(crate) fn renumber(&mut self, order: &[u32]) {
+        let n = self.n();
+        let mut new_index = vec![0u32; n];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old as usize] = new as u32;
+        }
+        self.state.disks.permute(order, &new_index);
+        self.neighbors = self.neighbors.renumbered(order, &new_index);
+        self.grid.clear();
+        for i in 0..n {
+            let c = self.disk(i).shell;
+            let cell = self.shell_cell(self.shell_centre(i));
+            self.grid.insert(i, cell, c[0], c[1]);
+        }
+        self.schedule_all();
+    }
+
+    #[inline(always)]
+    pub(crate) fn shell_centre(&self, i: usize) -> [f64; 2] {
+        let c = self.disk(i).shell;
+        [c[0] as f64, c[1] as f64]
+    }
+
+    /// The grid cell of a shell centre (centres stay unwrapped next to their
+    /// disk; only the cell is found on the wrapped x).
+    pub(crate) fn shell_cell(&self, c: [f64; 2]) -> usize {
+        let x = if self.periodic { c[0].rem_euclid(self.params.width) } else { c[0] };
+        self.grid.cell_at(x, c[1])
+    }
+
+    /// When disk i leaves its square shell.
+    pub(crate) fn predict_shell(&mut self, i: usize) {
+        let d = *self.disk(i);
+        let vx = self.vx(i);
+        let g = self.params.gravity;
+        let s = self.params.shell;
+        let c = self.shell_centre(i);
+        let t_shell = time_to_leave_linear(d.x, vx, c[0] - s, c[0] + s)
+            .min(time_to_rise(c[1] + s - d.y, d.vy, g))
+            .min(time_to_fall(d.y - (c[1] - s), d.vy, g));
+        self.state.disks.events[i].shell = self.state.now + t_shell;
+    }
+
+    /// After a shell rebuild: the pairs with the neighbours disk i did not
+    /// have before (marked with another epoch) can only come earlier than the
+    /// pair event it has; its trajectory did not change.
+    fn predict_new_pairs(&mut self, i: usize, epoch: u32) {
+        let d = *self.disk(i);
+        let now = self.state.now;
+        let mut best_at = self.state.disks.events[i].pair;
+        let (mut best, mut partner_count) = (d.partner, d.partner_count);
+        for &j in self.neighbors.of(i) {
+            if self.marks[j as usize] == epoch {
+                continue;
+            }
+            let (t, hit) = self.pair_time(&d, i, j as usize);
+            if hit && now + t < best_at {
+                best_at = now + t;
+                best = j;
+                partner_count = self.disk(j as usize).count;
+            }
+        }
+        let d = self.disk_mut(i);
+        d.partner = best;
+        d.partner_count = partner_count;
+        self.state.disks.events[i].pair = best_at;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::boundary::{HorizontalWall, SideWalls};
+    use crate::{Params, Simulation, Stop};
+
+    fn params(sides: SideWalls) -> Params {
+        Params {
+            n: 600,
+            width: 40.0,
+            height: 40.0,
+            gravity: 0.01,
+            restitution: 0.95,
+            bottom: HorizontalWall::Thermal,
+            top: HorizontalWall::Elastic,
+            sides,
+            wall_temperature: 1.0,
+            pair_collisions: true,
+            shell: 0.6,
+            seed: 11,
+            tc: 0.0,
+        }
+    }
+
+    #[test]
+    fn renumbering_the_disks_does_not_change_the_trajectory() {
+        for sides in [SideWalls::Elastic, SideWalls::Periodic] {
+            let mut a = Simulation::new(params(sides)).unwrap();
+            let mut b = Simulation::new(params(sides)).unwrap();
+            a.run(Stop::PairCollisions(50_000), &mut ()).unwrap();
+            b.run(Stop::PairCollisions(50_000), &mut ()).unwrap();
+            b.renumber_spatially();
+            // reverse the order too, so that the numbering really changes
+            let n = b.n() as u32;
+            let reversed: Vec<u32> = (0..n).rev().collect();
+            b.renumber(&reversed);
+            a.run(Stop::PairCollisions(150_000), &mut ()).unwrap();
+            b.run(Stop::PairCollisions(150_000), &mut ()).unwrap();
+            assert_eq!(a.time(), b.time());
+            assert_eq!(a.counters().wall_collisions, b.counters().wall_collisions);
+            let ids = |s: &Simulation| {
+                let mut v: Vec<(u32, u64)> = (0..s.n()).map(|i| (s.disk_id(i), s.disk(i).x.to_bits())).collect();
+                v.sort();
+                v
+            };
+            assert_eq!(ids(&a), ids(&b), "{sides:?}");
+        }
+    }
+}

@@ -1,0 +1,624 @@
+//! The event loop: inelastic hard disks in free flight under gravity,
+//! advanced from one event to the next.
+//!
+//! [`Simulation::run`] pops the earliest pending event from the
+//! [`Calendar`]; [`Simulation::handle`] checks that it is still valid (a
+//! pair event is stale once the partner has had another collision since it
+//! was predicted), moves the disks involved to the event time and applies
+//! the rule: [`Simulation::collide`] (pair), [`Simulation::hit_wall`] or
+//! [`Simulation::rebuild_shell`] (in `shells.rs`); then
+//! [`Simulation::predict`] finds the disks' next events. Disks not involved
+//! are not touched: each is stored at its own last update time (lazy update).
+//!
+//! Numerical choices, each for a reason:
+//! - x momenta are stored in fixed point (integer multiples of 2⁻⁴⁴), so
+//!   every pair impulse adds to one disk exactly what it takes from the
+//!   other and the total P_x of a periodic channel stays exactly zero, for
+//!   any masses;
+//! - roots are cancellation-free ([`crate::flight`]);
+//! - a pair that overlaps by round-off while approaching collides at once,
+//!   one that overlaps while separating is never collided again.
+
+use crate::boundary::{HorizontalWall, Side, SideWalls, Wall};
+use crate::calendar::Calendar;
+use crate::collision::{Contact, normal_impulse, reduced_mass};
+use crate::disk::{Disk, DiskState, EV_BOTTOM, EV_LEFT, EV_NONE, EV_RIGHT, EV_TOP, EventCache, PX_UNIT, px_to_fixed};
+use crate::flight::{pair_collision_candidate, time_to_leave_linear};
+use crate::init::{self, InitError};
+use crate::kind::{Monodisperse, ParticleKind};
+use crate::ledger::Counters;
+use crate::neighbors::{NeighborTable, ShellGrid};
+use crate::observer::Observer;
+use crate::state::{DiskSet, EngineState};
+use rand::SeedableRng;
+use rand::rngs::Xoshiro256PlusPlus;
+
+/// Everything that defines a system, in the units of docs/MODEL.md
+/// (m = σ = T_base = 1).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    pub n: usize,
+    pub width: f64,
+    pub height: f64,
+    /// Gravitational acceleration g along -y (≥ 0).
+    pub gravity: f64,
+    /// Normal restitution r = 1 - 2q.
+    pub restitution: f64,
+    pub bottom: HorizontalWall,
+    pub top: HorizontalWall,
+    pub sides: SideWalls,
+    /// Temperature of the thermal walls and of the initial Maxwellian.
+    pub wall_temperature: f64,
+    /// false: disks pass through each other (ideal gas).
+    pub pair_collisions: bool,
+    /// Half-side of the square neighbour shells, in σ.
+    pub shell: f64,
+    pub seed: u64,
+    /// TC model (Luding & McNamara): a collision is elastic when either disk
+    /// collided less than `tc` ago; 0 turns it off.
+    pub tc: f64,
+}
+
+/// When [`Simulation::run`] returns.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stop {
+    /// Once this many pair collisions have happened in total.
+    PairCollisions(u64),
+    /// Once this many wall collisions have happened in total.
+    WallCollisions(u64),
+    /// At this simulation time (events after it are not processed).
+    Time(f64),
+    /// Once this many events (of any kind) have been processed in total.
+    Events(u64),
+}
+
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RunError {
+    #[error("no event is left to happen at t = {0}: every disk is at rest with nothing to hit")]
+    NoEvents(f64),
+}
+
+/// Events per disk between two renumberings of the disks in space order.
+pub(crate) const RENUMBER_EVERY: u64 = 50;
+
+/// A running simulation: the ground state ([`EngineState`]) and the indexes
+/// derived from it (neighbour grid and lists, calendar), which are rebuilt
+/// from the state and never influence the trajectory.
+pub struct Simulation<K: ParticleKind = Monodisperse> {
+    pub(crate) params: Params,
+    pub(crate) state: EngineState<K>,
+    pub(crate) calendar: Calendar,
+    pub(crate) grid: ShellGrid,
+    pub(crate) neighbors: NeighborTable,
+    /// Scratch marks for telling old neighbours from new ones at a rebuild.
+    pub(crate) marks: Vec<u32>,
+    pub(crate) mark_epoch: u32,
+    // constants derived from params for the hot path
+    pub(crate) half_g: f64,
+    pub(crate) periodic: bool,
+}
+
+impl Simulation<Monodisperse> {
+    /// Builds the initial state of one species of unit disks (docs/MODEL.md):
+    /// random non-overlapping positions, Maxwellian velocities at the wall
+    /// temperature, total P_x exactly zero.
+    pub fn new(params: Params) -> Result<Self, InitError> {
+        Simulation::with_kind(params, Monodisperse)
+    }
+}
+
+impl<K: ParticleKind> Simulation<K> {
+    /// The initial state for disks of the given kind.
+    pub fn with_kind(params: Params, kind: K) -> Result<Self, InitError> {
+        kind.check(params.n).map_err(InitError::BadKind)?;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
+        let (disks, kind) = init::initial_disks(&params, kind, &mut rng)?;
+        let n = params.n;
+        let last_collision = if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() };
+        let state = EngineState {
+            disks: DiskSet { disks, events: vec![EventCache::NONE; n], last_collision, kind },
+            rng,
+            now: 0.0,
+            counters: Counters::default(),
+            initial_energy: 0.0,
+            sample_interval: f64::INFINITY,
+            samples_taken: 0,
+            next_renumbering: 0,
+        };
+        let mut sim = Simulation::assemble(params, state);
+        for i in 0..n {
+            sim.rebuild_shell(i);
+        }
+        for i in 0..n {
+            sim.predict(i);
+        }
+        sim.calendar.rebuild();
+        sim.state.initial_energy = sim.total_energy();
+        Ok(sim)
+    }
+
+    /// Continues a run from a saved state. The neighbour lists, the grid and
+    /// the calendar are rebuilt from the disks: they hold nothing the
+    /// trajectory depends on beyond the disks and their pending events.
+    pub fn from_state(params: Params, state: EngineState<K>) -> Result<Self, String> {
+        let n = params.n;
+        let set = &state.disks;
+        if set.disks.len() != n || set.events.len() != n {
+            return Err(format!("the state holds {} disks, the config {n}", set.disks.len()));
+        }
+        if params.tc > 0.0 && set.last_collision.len() != n {
+            return Err("the state has no collision times for the TC model".into());
+        }
+        set.kind.check(n)?;
+        let mut sim = Simulation::assemble(params, state);
+        for i in 0..n {
+            sim.insert_shell(i);
+        }
+        sim.schedule_all();
+        Ok(sim)
+    }
+
+    /// A simulation of this state with empty grid, neighbour lists and
+    /// calendar, and the constants derived from the parameters.
+    fn assemble(params: Params, state: EngineState<K>) -> Self {
+        let n = params.n;
+        let periodic = params.sides == SideWalls::Periodic;
+        let cell = state.disks.kind.max_diameter() + 2.0 * params.shell;
+        Simulation {
+            half_g: 0.5 * params.gravity,
+            periodic,
+            calendar: Calendar::new(n),
+            grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
+            neighbors: NeighborTable::new(n, 16),
+            marks: vec![0; n],
+            mark_epoch: 0,
+            state,
+            params,
+        }
+    }
+
+    /// Everything needed to continue this run exactly (a copy of the ground
+    /// state).
+    pub fn state(&self) -> EngineState<K> {
+        self.state.clone()
+    }
+
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+    pub fn time(&self) -> f64 {
+        self.state.now
+    }
+    pub fn counters(&self) -> &Counters {
+        &self.state.counters
+    }
+    pub fn initial_energy(&self) -> f64 {
+        self.state.initial_energy
+    }
+    pub fn n(&self) -> usize {
+        self.state.disks.disks.len()
+    }
+    pub fn kind(&self) -> &K {
+        &self.state.disks.kind
+    }
+
+    /// Sample the state every `interval` time units from now on (observers
+    /// get [`Observer::sample`] at t = k · interval).
+    pub fn set_sample_interval(&mut self, interval: f64) {
+        self.state.sample_interval = interval;
+        self.state.samples_taken = (self.state.now / interval).floor() as u64 + 1;
+    }
+
+    #[inline(always)]
+    pub(crate) fn disk(&self, i: usize) -> &Disk {
+        &self.state.disks.disks[i]
+    }
+    #[inline(always)]
+    pub(crate) fn disk_mut(&mut self, i: usize) -> &mut Disk {
+        &mut self.state.disks.disks[i]
+    }
+
+    /// x velocity of disk i (its fixed-point momentum over its mass).
+    #[inline(always)]
+    pub(crate) fn vx(&self, i: usize) -> f64 {
+        self.disk(i).pxq as f64 * PX_UNIT * self.kind().inverse_mass(i)
+    }
+
+    /// Disk i's position (x wrapped into [0, W) when periodic) and velocity
+    /// at time `t` ≥ its last update, without changing anything.
+    #[inline]
+    pub fn state_at(&self, i: usize, t: f64) -> DiskState {
+        let d = self.disk(i);
+        let vx = self.vx(i);
+        let dt = t - d.t;
+        let mut x = d.x + vx * dt;
+        if self.periodic {
+            x = x.rem_euclid(self.params.width);
+        }
+        DiskState { x, y: d.y + (d.vy - self.half_g * dt) * dt, vx, vy: d.vy - self.params.gravity * dt }
+    }
+
+    /// Total energy Σ m (v²/2 + g y) at the current time.
+    pub fn total_energy(&self) -> f64 {
+        (0..self.n())
+            .map(|i| {
+                let s = self.state_at(i, self.state.now);
+                let m = self.kind().mass(i);
+                0.5 * m * (s.vx * s.vx + s.vy * s.vy) + m * self.params.gravity * s.y
+            })
+            .sum()
+    }
+
+    /// Mean kinetic temperature Σ m v² / 2N (per degree of freedom), now.
+    pub fn kinetic_temperature(&self) -> f64 {
+        self.kinetic_temperature_at(self.state.now)
+    }
+
+    /// The same at a time `t` no earlier than any disk's last update (a
+    /// sampling time).
+    pub fn kinetic_temperature_at(&self, t: f64) -> f64 {
+        let v2: f64 = (0..self.n())
+            .map(|i| {
+                let s = self.state_at(i, t);
+                self.kind().mass(i) * (s.vx * s.vx + s.vy * s.vy)
+            })
+            .sum();
+        v2 / (2 * self.n()) as f64
+    }
+
+    /// Total horizontal momentum in the fixed-point units of the engine, exact.
+    pub fn momentum_x_exact(&self) -> i128 {
+        self.state.disks.disks.iter().map(|d| d.pxq as i128).sum()
+    }
+
+    /// Total horizontal momentum Σ m v_x.
+    pub fn momentum_x(&self) -> f64 {
+        self.momentum_x_exact() as f64 * PX_UNIT
+    }
+
+    /// |E - E0 - injected + dissipated| / |E0|: zero up to round-off.
+    pub fn ledger_error(&self) -> f64 {
+        let c = &self.state.counters;
+        (self.total_energy() - self.state.initial_energy - c.injected() + c.dissipated.value()).abs()
+            / self.state.initial_energy.abs()
+    }
+
+    /// Smallest centre-to-centre distance among near pairs, now, in units of
+    /// their contact distance (σ for one species; pairs further apart than a
+    /// shell cell are not looked at).
+    pub fn min_distance(&self) -> f64 {
+        let mut best = f64::INFINITY;
+        let states: Vec<DiskState> = (0..self.n()).map(|i| self.state_at(i, self.state.now)).collect();
+        for i in 0..self.n() {
+            self.grid.for_each_around(self.shell_cell(self.shell_centre(i)), |m| {
+                let k = m.id as usize;
+                if k > i {
+                    let mut dx = states[i].x - states[k].x;
+                    if self.periodic {
+                        dx -= self.params.width * (dx / self.params.width).round();
+                    }
+                    let dy = states[i].y - states[k].y;
+                    best = best.min((dx * dx + dy * dy).sqrt() / self.kind().contact(i, k));
+                }
+            });
+        }
+        best
+    }
+
+    /// Number of disk i in the initial state (indices change when the disks
+    /// are renumbered; ids never do).
+    pub fn disk_id(&self, i: usize) -> u32 {
+        self.disk(i).id
+    }
+
+    /// Mean length of the neighbour lists (a cost indicator for benchmarks).
+    pub fn mean_neighbors(&self) -> f64 {
+        (0..self.n()).map(|i| self.neighbors.of(i).len()).sum::<usize>() as f64 / self.n() as f64
+    }
+
+    /// Advance until `stop`, calling the observer at every sampling time.
+    pub fn run<O: Observer<K>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
+        loop {
+            let c = &self.state.counters;
+            let done = match stop {
+                Stop::PairCollisions(n) => c.pair_collisions >= n,
+                Stop::WallCollisions(n) => c.wall_collisions >= n,
+                Stop::Events(n) => c.events >= n,
+                Stop::Time(_) => false,
+            };
+            if done {
+                return Ok(());
+            }
+            if self.state.counters.events >= self.state.next_renumbering {
+                self.renumber_spatially();
+                self.state.next_renumbering = self.state.counters.events + RENUMBER_EVERY * self.n() as u64;
+            }
+            let (t, i) = self.calendar.peek_next();
+            if let Stop::Time(t_stop) = stop
+                && t > t_stop
+            {
+                self.sample_until(t_stop, observer);
+                self.state.now = self.state.now.max(t_stop);
+                return Ok(());
+            }
+            if !t.is_finite() {
+                return Err(RunError::NoEvents(self.state.now));
+            }
+            self.sample_until(t, observer);
+            self.state.now = t;
+            self.handle(i, observer);
+        }
+    }
+
+    #[inline(always)]
+    fn sample_until<O: Observer<K>>(&mut self, t: f64, observer: &mut O) {
+        loop {
+            let ts = self.state.samples_taken as f64 * self.state.sample_interval;
+            if ts > t {
+                return;
+            }
+            observer.sample(self, ts);
+            self.state.samples_taken += 1;
+        }
+    }
+
+    /// Disk i's pending event: a pair collision, a shell exit or a wall hit.
+    #[inline(always)]
+    fn handle<O: Observer<K>>(&mut self, i: usize, observer: &mut O) {
+        self.state.counters.events += 1;
+        let e = self.state.disks.events[i];
+        if e.pair <= e.wall && e.pair <= e.shell {
+            let j = self.disk(i).partner as usize;
+            if self.disk(j).count == self.disk(i).partner_count {
+                self.collide(i, j);
+            } else {
+                // the partner moved on: only the pair candidates changed
+                self.state.counters.stale_events += 1;
+                self.advance(i);
+                self.predict_pairs(i);
+                self.schedule(i);
+            }
+            return;
+        }
+        self.advance(i);
+        if e.shell < e.wall {
+            self.state.counters.shell_rebuilds += 1;
+            self.rebuild_shell(i);
+            return;
+        }
+        self.hit_wall(i, e.wall_kind, observer);
+        self.predict(i);
+    }
+
+    /// Disk i (at the current time) hits the wall of the event code `code`.
+    #[inline(always)]
+    fn hit_wall<O: Observer<K>>(&mut self, i: usize, code: u32, observer: &mut O) {
+        match code {
+            EV_BOTTOM => self.hit_horizontal_wall(i, Side::Bottom, observer),
+            EV_TOP => self.hit_horizontal_wall(i, Side::Top, observer),
+            EV_LEFT | EV_RIGHT => {
+                let r = self.kind().radius(i);
+                let m = self.kind().mass(i);
+                let x = if code == EV_LEFT { r } else { self.params.width - r };
+                let before = [self.vx(i), self.disk(i).vy];
+                self.state.counters.impulse_sides += 2.0 * m * before[0].abs();
+                let d = self.disk_mut(i);
+                d.x = x;
+                d.pxq = -d.pxq;
+                d.count = d.count.wrapping_add(1);
+                self.state.counters.wall_collisions += 1;
+                let wall = if code == EV_LEFT { Wall::Left } else { Wall::Right };
+                observer.wall_hit(wall, self.state.now, before, [-before[0], before[1]]);
+            }
+            _ => {}
+        }
+    }
+
+    fn hit_horizontal_wall<O: Observer<K>>(&mut self, i: usize, side: Side, observer: &mut O) {
+        let (kind, level) = match side {
+            Side::Bottom => (self.params.bottom, self.kind().radius(i)),
+            Side::Top => (self.params.top, self.params.height - self.kind().radius(i)),
+        };
+        let m = self.kind().mass(i);
+        let temperature = self.params.wall_temperature * self.kind().inverse_mass(i);
+        let vx = self.vx(i);
+        let d = &mut self.state.disks.disks[i];
+        d.y = level;
+        let before = d.vy;
+        let after = kind.rule(side, before, temperature, &mut self.state.rng);
+        d.vy = after;
+        d.count = d.count.wrapping_add(1);
+        let wall = if side == Side::Bottom { Wall::Bottom } else { Wall::Top };
+        observer.wall_hit(wall, self.state.now, [vx, before], [vx, after]);
+        let gained = 0.5 * m * (after * after - before * before);
+        let c = &mut self.state.counters;
+        c.wall_collisions += 1;
+        match side {
+            Side::Bottom => {
+                c.impulse_bottom += m * (after - before);
+                if kind.exchanges_energy() {
+                    c.injected_bottom.add(gained);
+                }
+            }
+            Side::Top => {
+                c.impulse_top += m * (before - after);
+                if kind.exchanges_energy() {
+                    c.injected_top.add(gained);
+                }
+            }
+        }
+    }
+
+    /// Moves disk i to the current time along its trajectory.
+    #[inline(always)]
+    pub(crate) fn advance(&mut self, i: usize) {
+        let now = self.state.now;
+        let g = self.params.gravity;
+        let half_g = self.half_g;
+        let vx = self.vx(i);
+        let d = self.disk_mut(i);
+        let dt = now - d.t;
+        d.x += vx * dt;
+        d.y += (d.vy - half_g * dt) * dt;
+        d.vy -= g * dt;
+        d.t = now;
+    }
+
+    /// x offset of disk j's image nearest to disk i (0 unless periodic).
+    #[inline(always)]
+    fn image_offset(&self, i: usize, j: usize) -> f64 {
+        if !self.periodic {
+            return 0.0;
+        }
+        let w = self.params.width;
+        let d = self.disk(i).shell[0] as f64 - self.disk(j).shell[0] as f64;
+        if d > 0.5 * w {
+            w
+        } else if d < -0.5 * w {
+            -w
+        } else {
+            0.0
+        }
+    }
+
+    /// Disks i and j collide now: the pair rule ([`crate::collision`]), the
+    /// energy lost booked, both re-predicted.
+    fn collide(&mut self, i: usize, j: usize) {
+        self.advance(i);
+        self.advance(j);
+        let offset = self.image_offset(i, j);
+        let (a, b) = (*self.disk(i), *self.disk(j));
+        let (ma, mb) = (self.kind().mass(i), self.kind().mass(j));
+        let (inv_a, inv_b) = (self.kind().inverse_mass(i), self.kind().inverse_mass(j));
+        let dx = a.x - b.x - offset;
+        let dy = a.y - b.y;
+        let inv = 1.0 / (dx * dx + dy * dy).sqrt();
+        let (nx, ny) = (dx * inv, dy * inv);
+        let (vxa, vxb) = (self.vx(i), self.vx(j));
+        let vn = (vxa - vxb) * nx + (a.vy - b.vy) * ny;
+        let kinetic_before = ma * vxa * vxa + ma * a.vy * a.vy + mb * vxb * vxb + mb * b.vy * b.vy;
+        let mut restitution = self.params.restitution;
+        let now = self.state.now;
+        let last = &mut self.state.disks.last_collision;
+        if !last.is_empty() {
+            let tc = self.params.tc;
+            if now - last[i] < tc || now - last[j] < tc {
+                restitution = 1.0;
+                self.state.counters.tc_elastic_collisions += 1;
+            }
+            last[i] = now;
+            last[j] = now;
+        }
+        let contact = Contact { nx, ny, vn, reduced_mass: reduced_mass(ma, mb) };
+        let (jx, jy) = normal_impulse(&contact, restitution);
+        let jxq = px_to_fixed(jx);
+        {
+            let a = self.disk_mut(i);
+            a.pxq += jxq;
+            a.vy += jy * inv_a;
+            a.count = a.count.wrapping_add(1);
+        }
+        {
+            let b = self.disk_mut(j);
+            b.pxq -= jxq;
+            b.vy -= jy * inv_b;
+            b.count = b.count.wrapping_add(1);
+        }
+        let (vxa, vxb) = (self.vx(i), self.vx(j));
+        let (vya, vyb) = (self.disk(i).vy, self.disk(j).vy);
+        let kinetic_after = ma * vxa * vxa + ma * vya * vya + mb * vxb * vxb + mb * vyb * vyb;
+        self.state.counters.dissipated.add(0.5 * (kinetic_before - kinetic_after));
+        self.state.counters.pair_collisions += 1;
+        self.predict(i);
+        self.predict(j);
+    }
+
+    /// Finds all of disk i's candidate events (disk i must be at the
+    /// current time) and schedules the earliest.
+    pub(crate) fn predict(&mut self, i: usize) {
+        self.predict_walls(i);
+        self.predict_shell(i);
+        self.predict_pairs(i);
+        self.schedule(i);
+    }
+
+    /// Puts disk i's earliest candidate into the calendar.
+    #[inline(always)]
+    pub(crate) fn schedule(&mut self, i: usize) {
+        self.calendar.set(i, self.state.disks.events[i].earliest());
+    }
+
+    /// A fresh calendar holding every disk's earliest candidate event.
+    pub(crate) fn schedule_all(&mut self) {
+        self.calendar = Calendar::new(self.n());
+        for i in 0..self.n() {
+            self.calendar.set(i, self.state.disks.events[i].earliest());
+        }
+        self.calendar.rebuild();
+    }
+
+    /// The next wall hit: bottom and top by their kinds' roots, sides linear.
+    fn predict_walls(&mut self, i: usize) {
+        let d = *self.disk(i);
+        let vx = self.vx(i);
+        let r = self.kind().radius(i);
+        let p = &self.params;
+        let g = p.gravity;
+        let mut best_t = p.bottom.time_to_hit(Side::Bottom, r, d.y, d.vy, g);
+        let mut best = EV_BOTTOM;
+        let t_top = p.top.time_to_hit(Side::Top, p.height - r, d.y, d.vy, g);
+        if t_top < best_t {
+            best_t = t_top;
+            best = EV_TOP;
+        }
+        if !self.periodic {
+            let t = time_to_leave_linear(d.x, vx, r, p.width - r);
+            if t < best_t {
+                best_t = t;
+                best = if vx > 0.0 { EV_RIGHT } else { EV_LEFT };
+            }
+        }
+        let e = &mut self.state.disks.events[i];
+        e.wall = self.state.now + best_t;
+        e.wall_kind = best;
+    }
+
+    /// Time until disks i and j touch, both brought to the current time
+    /// (+inf when they never do).
+    #[inline(always)]
+    pub(crate) fn pair_time(&self, d: &Disk, i: usize, j: usize) -> (f64, bool) {
+        let now = self.state.now;
+        let (g, half_g) = (self.params.gravity, self.half_g);
+        let o = self.disk(j);
+        let dt = now - o.t;
+        let ovx = self.vx(j);
+        let dx = d.x - (o.x + ovx * dt) - self.image_offset(i, j);
+        let dy = d.y - (o.y + (o.vy - half_g * dt) * dt);
+        let dvx = self.vx(i) - ovx;
+        let dvy = d.vy - (o.vy - g * dt);
+        let contact = self.kind().contact(i, j);
+        pair_collision_candidate(dx, dy, dvx, dvy, contact * contact)
+    }
+
+    /// The earliest pair collision of disk i with all its neighbours.
+    pub(crate) fn predict_pairs(&mut self, i: usize) {
+        let d = *self.disk(i);
+        let mut best_t = f64::INFINITY;
+        let mut best = EV_NONE;
+        let mut partner_count = 0;
+        if self.params.pair_collisions {
+            for &j in self.neighbors.of(i) {
+                let (t, hit) = self.pair_time(&d, i, j as usize);
+                let earlier = hit & (t < best_t);
+                best_t = if earlier { t } else { best_t };
+                best = if earlier { j } else { best };
+                partner_count = if earlier { self.disk(j as usize).count } else { partner_count };
+            }
+        }
+        let now = self.state.now;
+        let d = self.disk_mut(i);
+        d.partner = best;
+        d.partner_count = partner_count;
+        self.state.disks.events[i].pair = now + best_t;
+    }
+}

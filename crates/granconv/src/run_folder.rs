@@ -1,0 +1,294 @@
+//! The run folder: the one place that knows its file names, what makes a
+//! run finished, resumable or half-written, and how a run is done and
+//! written into it ([`run_job`], used by `granconv run`, `--resume`,
+//! `--manifest` and sweeps alike).
+//!
+//! A run folder holds `config.toml` (first), the outputs, `checkpoint.bin`
+//! while it runs, and `summary.json` last: its presence marks a finished run.
+//! Every file is written whole or not at all ([`OutputDir`]), and a failed
+//! fresh run removes what it wrote.
+
+use crate::error::Error;
+use crate::io::config::Config;
+use crate::io::output::{OutputDir, write_atomic};
+use crate::run::{Hooks, JobError, Progress, RunResult, RunState, SnapshotSink, Summary, execute_with};
+use granconv_engine::Simulation;
+use granconv_engine::boundary::SideWalls;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+
+/// The config the run uses, written first.
+pub const CONFIG: &str = "config.toml";
+/// Everything the run reports; written last, it marks a finished run.
+pub const SUMMARY: &str = "summary.json";
+/// The state to continue from (versioned, checksummed).
+pub const CHECKPOINT: &str = "checkpoint.bin";
+/// Left beside the checkpoint by an interrupted run: how far it got.
+pub const PARTIAL: &str = "partial.json";
+/// The mean fields and the windows' fields (numpy).
+pub const FIELDS_NPZ: &str = "fields.npz";
+/// The mean fields for ParaView.
+pub const FIELDS_VTI: &str = "fields.vti";
+/// Horizontal averages of the mean fields.
+pub const PROFILES_CSV: &str = "profiles.csv";
+/// One line per averaging window.
+pub const WINDOWS_CSV: &str = "windows.csv";
+/// Particle snapshots (LAMMPS dump text, read by OVITO).
+pub const SNAPSHOTS: &str = "snapshots.lammpstrj";
+
+/// What a run folder holds.
+pub enum Slot {
+    /// summary.json is there, for this config.
+    Finished,
+    /// An interrupted run of this config, with its checkpoint.
+    Resume(Box<RunState>),
+    /// Nothing usable: start from scratch.
+    Fresh,
+}
+
+/// Looks at a run folder without changing it: whether it has finished, can
+/// be continued, or must start from scratch.
+pub fn peek(dir: &Path, config: &Config) -> Slot {
+    if !dir.exists() {
+        return Slot::Fresh;
+    }
+    let same_config = std::fs::read_to_string(dir.join(CONFIG)).ok().as_deref() == Some(config.to_toml().as_str());
+    if same_config && dir.join(SUMMARY).is_file() {
+        return Slot::Finished;
+    }
+    if same_config
+        && let Ok(state) = crate::io::checkpoint::read(&dir.join(CHECKPOINT))
+        && state.config == *config
+    {
+        return Slot::Resume(Box::new(state));
+    }
+    Slot::Fresh
+}
+
+/// Like [`peek`], but a folder left half-written (no summary.json and no
+/// usable checkpoint, or a config that is not this one) is cleared so the run
+/// starts from scratch. Call it only holding the run's [`RunLock`].
+pub fn inspect(dir: &Path, config: &Config, _lock: &RunLock) -> Slot {
+    let slot = peek(dir, config);
+    if matches!(slot, Slot::Fresh) && dir.exists() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    slot
+}
+
+/// Whether the folder holds a finished run (its summary.json).
+pub fn is_finished(dir: &Path) -> bool {
+    dir.join(SUMMARY).exists()
+}
+
+/// The state of an interrupted run in `dir`, to continue it; a finished run
+/// or a missing or damaged checkpoint is bad input.
+pub fn resumable_state(dir: &Path) -> Result<RunState, Error> {
+    let state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| Error::Input(e.to_string()))?;
+    if is_finished(dir) {
+        return Err(Error::Input(format!("the run in {} has finished already ({SUMMARY} exists)", dir.display())));
+    }
+    Ok(state)
+}
+
+/// An exclusive lock on one run folder (`flock` on `PARENT/.NAME.lock`), so
+/// that two processes (a sweep started twice, a Slurm array resubmitted
+/// while the first still runs) never work on the same run. It is released
+/// when dropped, or when the process dies.
+pub struct RunLock {
+    _file: std::fs::File,
+}
+
+impl RunLock {
+    /// The lock of the run in `dir`, or None when another process holds it.
+    pub fn try_acquire(dir: &Path) -> std::io::Result<Option<RunLock>> {
+        use std::os::fd::AsRawFd;
+        let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let parent = dir.parent().unwrap_or(Path::new("."));
+        std::fs::create_dir_all(parent)?;
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(parent.join(format!(".{name}.lock")))?;
+        // SAFETY: flock on a descriptor we own; it does not touch memory.
+        let rc = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+        if rc == 0 {
+            return Ok(Some(RunLock { _file: file }));
+        }
+        let err = std::io::Error::last_os_error();
+        if err.raw_os_error() == Some(libc::EWOULDBLOCK) { Ok(None) } else { Err(err) }
+    }
+}
+
+/// One run to do: the config, its folder, and where it starts from.
+pub struct Job {
+    pub config: Config,
+    pub out: PathBuf,
+    pub resume: Option<RunState>,
+    /// Write into a non-empty folder.
+    pub force: bool,
+    pub no_plots: bool,
+}
+
+/// The one-line provenance written at the top of text outputs.
+pub fn provenance(summary: &Summary) -> String {
+    format!(
+        "granconv {} seed {} N {} qN {} (config in {CONFIG})",
+        summary.version, summary.seed, summary.n, summary.qn
+    )
+}
+
+/// Snapshots are appended to snapshots.lammpstrj as the run goes.
+struct DumpFile {
+    writer: BufWriter<std::fs::File>,
+}
+
+impl SnapshotSink for DumpFile {
+    fn frame(&mut self, sim: &Simulation) -> std::io::Result<()> {
+        crate::io::dump::write_frame(&mut self.writer, sim)?;
+        // a frame is on disk before any later checkpoint says it was written
+        self.writer.flush()?;
+        self.writer.get_ref().sync_all()
+    }
+}
+
+/// Runs `job` to its end and writes its files; summary.json is written
+/// last, atomically, so its presence marks a finished run. `interrupt` (set
+/// by a signal handler, or by Python's Ctrl-C) stops the run at the next
+/// chunk with a checkpoint and [`Error::Interrupted`].
+pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progress)) -> Result<Summary, Error> {
+    let Job { config, out, resume, force, no_plots } = job;
+    let mut dir = OutputDir::open(&out, force || resume.is_some())?;
+    if resume.is_none() {
+        dir.write(CONFIG, config.to_toml().as_bytes())?;
+    }
+    let io_err =
+        |what: &str, e: &dyn std::fmt::Display| Error::Failure(format!("cannot write {what} in {}: {e}", out.display()));
+    // snapshots: appended to the existing file when resuming, truncated to
+    // the frames the checkpoint has seen (later ones are written again)
+    let mut dump = if config.measure.snapshot_every > 0 {
+        let path = out.join(SNAPSHOTS);
+        let file = match &resume {
+            Some(state) => open_dump_for_resume(&path, state).map_err(|e| io_err("snapshots", &e))?,
+            None => {
+                dir.track(SNAPSHOTS);
+                std::fs::File::create(&path).map_err(|e| io_err("snapshots", &e))?
+            }
+        };
+        Some(DumpFile { writer: BufWriter::new(file) })
+    } else {
+        None
+    };
+    let checkpoint_path = out.join(CHECKPOINT);
+    let mut last_state: Option<RunState> = None;
+    let mut save = |state: &RunState| -> std::io::Result<()> {
+        write_atomic(&checkpoint_path, &crate::io::checkpoint::encode(state)).map_err(std::io::Error::other)?;
+        last_state = Some(state.clone());
+        Ok(())
+    };
+    let outcome = {
+        let hooks = Hooks {
+            progress,
+            snapshots: dump.as_mut().map(|d| d as &mut dyn SnapshotSink),
+            checkpoint: Some(&mut save),
+            interrupt: Some(interrupt),
+        };
+        execute_with(&config, resume, hooks)
+    };
+    let result = match outcome {
+        Ok(r) => r,
+        Err(JobError::Interrupted) => {
+            if let Some(state) = &last_state {
+                write_partial(&mut dir, state)?;
+            }
+            dir.keep();
+            return Err(Error::Interrupted(out));
+        }
+        Err(e) => {
+            // keep what a resumable run has written so far
+            if last_state.is_some() {
+                dir.keep();
+            }
+            return Err(e.into());
+        }
+    };
+    if let Some(d) = dump {
+        let file = d.writer.into_inner().map_err(|e| io_err("snapshots", &e))?;
+        file.sync_all().map_err(|e| io_err("snapshots", &e))?;
+    }
+    write_results(&mut dir, &result, no_plots)?;
+    let json = serde_json::to_string_pretty(&result.summary).map_err(|e| Error::Failure(e.to_string()))?;
+    dir.write(SUMMARY, json.as_bytes())?;
+    dir.keep();
+    Ok(result.summary)
+}
+
+/// Reopens the snapshot file of an interrupted run, keeping only the frames
+/// written before the checkpoint (a frame is one per `snapshot_every`
+/// measured cycles completed).
+fn open_dump_for_resume(path: &Path, state: &RunState) -> std::io::Result<std::fs::File> {
+    let c = &state.config;
+    let measured_done = (state.next_cycle - 1).saturating_sub(c.run.warmup_cycles);
+    let frames = (measured_done / c.measure.snapshot_every as u64) as usize;
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let keep =
+        if frames == 0 { 0 } else { text.match_indices("ITEM: TIMESTEP").nth(frames).map_or(text.len(), |(k, _)| k) };
+    let file = std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(path)?;
+    file.set_len(keep as u64)?;
+    let mut file = file;
+    std::io::Seek::seek(&mut file, std::io::SeekFrom::End(0))?;
+    Ok(file)
+}
+
+/// What an interrupted run leaves beside its checkpoint: its progress and
+/// the windows measured so far.
+fn write_partial(dir: &mut OutputDir, state: &RunState) -> Result<(), Error> {
+    let c = &state.config;
+    let progress = serde_json::json!({
+        "next_cycle": state.next_cycle,
+        "cycles_total": c.run.warmup_cycles + c.run.cycles,
+        "warmup_cycles": c.run.warmup_cycles,
+        "cpu_seconds": state.cpu_seconds,
+        "resume": format!("granconv run --resume {}", dir.path().display()),
+    });
+    dir.write(PARTIAL, serde_json::to_string_pretty(&progress).unwrap_or_default().as_bytes())?;
+    if let Some(sampler) = &state.sampler {
+        let m = sampler.finish();
+        let comment = format!(
+            "granconv {} seed {} PARTIAL: interrupted run, resume to finish",
+            env!("CARGO_PKG_VERSION"),
+            c.run.seed
+        );
+        dir.write(WINDOWS_CSV, crate::io::csv::windows_csv(&m.windows, &comment).as_bytes())?;
+    }
+    Ok(())
+}
+
+/// fields.npz, fields.vti, profiles.csv, windows.csv and the pictures.
+pub fn write_results(dir: &mut OutputDir, result: &RunResult, no_plots: bool) -> Result<(), Error> {
+    let s = &result.summary;
+    let m = &result.measurements;
+    let comment = provenance(s);
+    let metadata = serde_json::to_string(s).map_err(|e| Error::Failure(e.to_string()))?;
+    let npz = crate::io::npz::fields_npz(m, &metadata)
+        .map_err(|e| Error::Failure(format!("cannot encode {FIELDS_NPZ}: {e}")))?;
+    dir.write(FIELDS_NPZ, &npz)?;
+    dir.write(FIELDS_VTI, crate::io::vti::fields_vti(&m.fields, &comment).as_bytes())?;
+    dir.write(PROFILES_CSV, crate::io::csv::profiles_csv(&m.fields.profiles(), &comment).as_bytes())?;
+    dir.write(WINDOWS_CSV, crate::io::csv::windows_csv(&m.windows, &comment).as_bytes())?;
+    if !no_plots {
+        let title = format!("qN = {}", s.qn);
+        let periodic = s.config.walls.sides == SideWalls::Periodic;
+        crate::plot::run_pictures(
+            dir.path(),
+            &m.fields,
+            crate::plot::WindowSeries { ux: &m.window_ux, uy: &m.window_uy, density: &m.window_density },
+            periodic,
+            &title,
+        )
+        .map_err(|e| Error::Failure(format!("cannot draw the pictures: {e}")))?;
+    }
+    Ok(())
+}
