@@ -150,7 +150,9 @@ fn outputs_match_the_stored_fingerprints() {
     let differing: Vec<&str> =
         text.lines().filter(|l| !l.starts_with('#')).filter(|l| !stored.lines().any(|s| s == *l)).collect();
     assert!(
-        differing.is_empty() && stored.lines().filter(|l| !l.starts_with('#')).count() == text.lines().filter(|l| !l.starts_with('#')).count(),
+        differing.is_empty()
+            && stored.lines().filter(|l| !l.starts_with('#')).count()
+                == text.lines().filter(|l| !l.starts_with('#')).count(),
         "outputs differ from tests/fingerprints/reference.txt (a change of trajectories must update it on purpose):\n{}",
         differing.join("\n")
     );

@@ -3,10 +3,10 @@
 //! after a warm-up that brings the gas to its steady state.
 
 use super::CliError;
+use clap::Args;
 use granconv::engine::{Simulation, Stop};
 use granconv::io::config::Config;
 use granconv::run::thread_cpu_seconds;
-use clap::Args;
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {

@@ -2,9 +2,9 @@
 //! sweep folder (also done at the end of `granconv sweep`).
 
 use super::CliError;
+use clap::Args;
 use granconv::analysis::{Collected, SeriesFit, collect, report};
 use granconv::io::output::write_atomic;
-use clap::Args;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]

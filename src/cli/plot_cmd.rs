@@ -37,7 +37,7 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
 
 /// Redraws one run's pictures; returns their names.
 fn run_pictures(dir: &Path) -> Result<Vec<String>, CliError> {
-    let summary_path = dir.join("summary.json");
+    let summary_path = dir.join(granconv::run_folder::SUMMARY);
     let text = std::fs::read_to_string(&summary_path).map_err(|e| {
         CliError::Input(format!("{} is not a finished run ({}: {e})", dir.display(), summary_path.display()))
     })?;
@@ -50,7 +50,8 @@ fn run_pictures(dir: &Path) -> Result<Vec<String>, CliError> {
     };
     let (width, height, qn) = (number("width")?, number("height")?, number("qn")?);
     let periodic = summary["config"]["walls"]["sides"].as_str() == Some("periodic");
-    let stored = granconv::io::npz::read_fields(&dir.join("fields.npz"), width, height).map_err(CliError::Input)?;
+    let stored = granconv::io::npz::read_fields(&dir.join(granconv::run_folder::FIELDS_NPZ), width, height)
+        .map_err(CliError::Input)?;
     let written = granconv::plot::run_pictures(
         dir,
         &stored.field,

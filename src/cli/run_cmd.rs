@@ -91,9 +91,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                 Slot::Resume(state) => {
                     Job { config, out: entry.out, resume: Some(*state), force: true, no_plots: args.no_plots }
                 }
-                Slot::Fresh => {
-                    Job { config, out: entry.out, resume: None, force: false, no_plots: args.no_plots }
-                }
+                Slot::Fresh => Job { config, out: entry.out, resume: None, force: false, no_plots: args.no_plots },
             }
         }
         (None, None) => {

@@ -4,11 +4,11 @@
 //! channel, P_x exactly zero. Exits 1 at the first violation.
 
 use super::CliError;
+use clap::Args;
 use granconv::boundary::SideWalls;
 use granconv::engine::{Simulation, Stop};
 use granconv::io::config::Config;
 use granconv::run::thread_cpu_seconds;
-use clap::Args;
 
 #[derive(Args, Debug)]
 pub struct SoakArgs {

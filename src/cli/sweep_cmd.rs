@@ -5,10 +5,10 @@
 
 use super::run_cmd::interrupt_flag;
 use super::{CliError, collect_cmd};
+use clap::{Args, ValueEnum};
 use granconv::run::Progress;
 use granconv::run_folder::{Job, RunLock, Slot, inspect, peek, run_job};
 use granconv::sweep::{Plan, SweepError, presets, slurm};
-use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

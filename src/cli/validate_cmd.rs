@@ -2,9 +2,9 @@
 //! as CSV and Markdown with a figure per check, and fails if any check fails.
 
 use super::CliError;
+use clap::Args;
 use granconv::io::output::OutputDir;
 use granconv::validate::{Level, markdown, run_checks};
-use clap::Args;
 use std::path::PathBuf;
 use std::time::Instant;
 

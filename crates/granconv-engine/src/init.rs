@@ -27,11 +27,11 @@ const RANDOM_PLACEMENT_LIMIT: f64 = 0.40;
 /// Disks of the given kind placed without overlap (every disk is placed as
 /// if it had the largest diameter, so any mixture starts apart), with
 /// Maxwellian velocities, v ~ N(0, T/m) per component, and Σ m v_x = 0
-/// exactly. Returns the disks and the kind's per-disk data in the same
-/// order.
+/// exactly. Disk k (id k) has the kind's data k. Returns the disks and
+/// the kind.
 pub fn initial_disks<K: ParticleKind, R: rand::Rng>(
     p: &Params,
-    mut kind: K,
+    kind: K,
     rng: &mut R,
 ) -> Result<(Vec<Disk>, K), InitError> {
     let diameter = kind.max_diameter();
@@ -42,17 +42,18 @@ pub fn initial_disks<K: ParticleKind, R: rand::Rng>(
         lattice_positions(p, diameter, fraction, rng)?
     };
     // neighbours in space are neighbours in memory: fewer cache misses
-    // (a stable sort of the indices: disk k keeps its kind's data)
-    let key = |q: &[f64; 2]| ((q[1] / 4.0).floor(), q[0]);
-    let mut order: Vec<u32> = (0..p.n as u32).collect();
-    order.sort_by(|&a, &b| key(&positions[a as usize]).partial_cmp(&key(&positions[b as usize])).unwrap());
-    kind.permute(&order);
+    // (every disk was placed with the largest diameter, so the sites are
+    // interchangeable: disk k takes site k and keeps the kind's data k)
+    let mut positions = positions;
+    positions.sort_by(|a, b| {
+        let key = |q: &[f64; 2]| ((q[1] / 4.0).floor(), q[0]);
+        key(a).partial_cmp(&key(b)).unwrap()
+    });
 
-    let mut disks: Vec<Disk> = order
-        .iter()
+    let mut disks: Vec<Disk> = positions
+        .into_iter()
         .enumerate()
-        .map(|(k, &old)| {
-            let [x, y] = positions[old as usize];
+        .map(|(k, [x, y])| {
             let sd = (p.wall_temperature * kind.inverse_mass(k)).sqrt();
             let vx: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
             let vy: f64 = rng.sample::<f64, _>(StandardNormal) * sd;

@@ -7,7 +7,7 @@
 //! away exactly, so its trajectories are those of an engine with no kinds at
 //! all, bit for bit. A kind with per-disk data (species, sizes) keeps it in
 //! disk order and permutes it with the disks ([`ParticleKind::permute`],
-//! called by [`crate::DiskSet::permute`]).
+//! called by `DiskSet::permute`).
 //!
 //! Units: σ is the diameter of the reference disk, m its mass (MODEL.md in
 //! docs/). The x momentum of a disk is stored in fixed point, so Σ m v_x is

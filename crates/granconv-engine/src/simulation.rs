@@ -2,12 +2,12 @@
 //! advanced from one event to the next.
 //!
 //! [`Simulation::run`] pops the earliest pending event from the
-//! [`Calendar`]; [`Simulation::handle`] checks that it is still valid (a
+//! [`Calendar`]; `Simulation::handle` checks that it is still valid (a
 //! pair event is stale once the partner has had another collision since it
 //! was predicted), moves the disks involved to the event time and applies
-//! the rule: [`Simulation::collide`] (pair), [`Simulation::hit_wall`] or
-//! [`Simulation::rebuild_shell`] (in `shells.rs`); then
-//! [`Simulation::predict`] finds the disks' next events. Disks not involved
+//! the rule: `collide` (pair), `hit_wall` or
+//! `rebuild_shell` (in `shells.rs`); then
+//! `predict` finds the disks' next events. Disks not involved
 //! are not touched: each is stored at its own last update time (lazy update).
 //!
 //! Numerical choices, each for a reason:

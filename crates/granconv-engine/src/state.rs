@@ -9,7 +9,7 @@ use crate::ledger::Counters;
 use rand::rngs::Xoshiro256PlusPlus;
 use serde::{Deserialize, Serialize};
 
-/// Every per-disk array, in one set with one [`DiskSet::permute`]: adding a
+/// Every per-disk array, in one set with one `DiskSet::permute`: adding a
 /// per-disk array here (spins, species) is the only way to have one, and
 /// renumbering cannot forget it.
 #[derive(Clone, Debug, Serialize, Deserialize)]

@@ -6,7 +6,7 @@
 //! per particle instead. The run is cut into chunks only to report progress:
 //! stopping and resuming the event loop does not change the trajectory.
 
-use crate::engine::{Counters, EngineState, InitError, RunError, Simulation, Stop};
+use crate::engine::{Counters, EngineState, InitError, Observer, RunError, Simulation, Stop};
 use crate::io::config::MeasureConfig;
 use crate::io::config::{Config, Resolved};
 use crate::observe::fields::{FieldSampler, Measurements};
@@ -279,7 +279,22 @@ pub fn execute<'a>(
 }
 
 /// Runs a job from its start, or from `resume`, with checkpoints and interrupts.
-pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks) -> Result<RunResult, JobError> {
+pub fn execute_with(config: &Config, resume: Option<RunState>, hooks: Hooks) -> Result<RunResult, JobError> {
+    execute_observed(config, resume, hooks, &mut ())
+}
+
+/// [`execute_with`], with a caller's observer beside the built-in
+/// measurements: it is told of every sample and wall hit of the measured
+/// cycles and of the end of every window, as the built-in [`FieldSampler`]
+/// is, and cannot change the run (the same config gives the same results
+/// with or without it). Several observers go in as a tuple. After a
+/// resume it sees only what happens after the checkpoint.
+pub fn execute_observed<O: Observer>(
+    config: &Config,
+    resume: Option<RunState>,
+    mut hooks: Hooks,
+    observer: &mut O,
+) -> Result<RunResult, JobError> {
     let Resolved { params, q, qn } = config.resolve();
     let wall_start = Instant::now();
     let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match resume {
@@ -335,7 +350,7 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
             let t0 = sim.time();
             match sampler.as_mut() {
                 None => sim.run(stop_at(config, next), &mut ())?,
-                Some(o) => sim.run(stop_at(config, next), o)?,
+                Some(o) => sim.run(stop_at(config, next), &mut (o, &mut *observer))?,
             }
             // the inelastic-collapse guard
             let elapsed = sim.time() - t0;
@@ -358,7 +373,7 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, mut hooks: Hooks)
             let measured = k - warmup;
             let s = sampler.as_mut().expect("measuring");
             if measured.is_multiple_of(m.window_cycles as u64) {
-                s.end_window(&sim);
+                (s, &mut *observer).end_window(&sim);
             }
             if m.snapshot_every > 0
                 && measured.is_multiple_of(m.snapshot_every as u64)

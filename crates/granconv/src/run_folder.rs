@@ -134,10 +134,7 @@ pub struct Job {
 
 /// The one-line provenance written at the top of text outputs.
 pub fn provenance(summary: &Summary) -> String {
-    format!(
-        "granconv {} seed {} N {} qN {} (config in {CONFIG})",
-        summary.version, summary.seed, summary.n, summary.qn
-    )
+    format!("granconv {} seed {} N {} qN {} (config in {CONFIG})", summary.version, summary.seed, summary.n, summary.qn)
 }
 
 /// Snapshots are appended to snapshots.lammpstrj as the run goes.
@@ -164,8 +161,9 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
     if resume.is_none() {
         dir.write(CONFIG, config.to_toml().as_bytes())?;
     }
-    let io_err =
-        |what: &str, e: &dyn std::fmt::Display| Error::Failure(format!("cannot write {what} in {}: {e}", out.display()));
+    let io_err = |what: &str, e: &dyn std::fmt::Display| {
+        Error::Failure(format!("cannot write {what} in {}: {e}", out.display()))
+    };
     // snapshots: appended to the existing file when resuming, truncated to
     // the frames the checkpoint has seen (later ones are written again)
     let mut dump = if config.measure.snapshot_every > 0 {

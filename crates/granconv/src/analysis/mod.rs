@@ -69,7 +69,7 @@ pub fn collect(dir: &Path) -> Result<Collected, String> {
     let mut rows = Vec::new();
     let mut missing = Vec::new();
     for r in &plan.runs {
-        let path = dir.join("runs").join(&r.name).join("summary.json");
+        let path = dir.join("runs").join(&r.name).join(crate::run_folder::SUMMARY);
         let Ok(text) = std::fs::read_to_string(&path) else {
             missing.push(r.name.clone());
             continue;

@@ -357,7 +357,7 @@ fn two_rolls(dir: &Path, members: &[&RunRow], fit: Option<&OnsetFit>) -> String 
         let links: Vec<String> = weak
             .iter()
             .map(|r| {
-                let path = dir.join("runs").join(&r.name).join("fields.npz");
+                let path = dir.join("runs").join(&r.name).join(crate::run_folder::FIELDS_NPZ);
                 let shape = match crate::io::npz::read_fields(&path, r.get("width"), r.get("height")) {
                     Ok(stored) => roll_shape(&stored.field),
                     Err(_) => "fields not readable",
@@ -381,7 +381,7 @@ fn window_table(dir: &Path, c: &Collected, members: &[&RunRow]) -> String {
         window_cycles = m.window_cycles;
         let main = crate::io::config::MeasureConfig::grid_cells(m.grid);
         let corr = crate::io::config::MeasureConfig::grid_cells(m.correlation_grid);
-        let path = dir.join("runs").join(&r.name).join("fields.npz");
+        let path = dir.join("runs").join(&r.name).join(crate::run_folder::FIELDS_NPZ);
         let Ok(stored) = crate::io::npz::read_fields(&path, r.get("width"), r.get("height")) else { continue };
         let values: Vec<f64> = LENGTHS
             .iter()

@@ -62,7 +62,7 @@ pub struct StoredFields {
 
 /// Reads fields.npz back (the box size comes from the run's summary).
 pub fn read_fields(path: &std::path::Path, width: f64, height: f64) -> Result<StoredFields, String> {
-    use crate::observe::fields::Grid;
+    use crate::observe::grid::Grid;
     use ndarray_npy::NpzReader;
     let file = std::fs::File::open(path).map_err(|e| format!("cannot open {}: {e}", path.display()))?;
     let mut npz = NpzReader::new(file).map_err(|e| format!("{} is not a readable npz file: {e}", path.display()))?;

@@ -13,44 +13,11 @@
 
 use super::circulation::circulation;
 use super::correlation::correlation;
+use super::grid::Grid;
+use super::rolls::RollSeries;
 use super::stats::block_mean_error;
 use crate::engine::{Counters, Observer, Simulation};
 use serde::{Deserialize, Serialize};
-
-/// A grid of nx × ny cells tiling the box; cell (i, j) has index j·nx + i,
-/// row 0 at the bottom.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Grid {
-    pub nx: usize,
-    pub ny: usize,
-    pub width: f64,
-    pub height: f64,
-}
-
-impl Grid {
-    pub fn cells(&self) -> usize {
-        self.nx * self.ny
-    }
-    pub fn dx(&self) -> f64 {
-        self.width / self.nx as f64
-    }
-    pub fn dy(&self) -> f64 {
-        self.height / self.ny as f64
-    }
-    #[inline]
-    pub fn cell_of(&self, x: f64, y: f64) -> usize {
-        let i = ((x / self.width * self.nx as f64) as usize).min(self.nx - 1);
-        let j = ((y / self.height * self.ny as f64) as usize).min(self.ny - 1);
-        j * self.nx + i
-    }
-    /// Cell centres along x and along y.
-    pub fn centres(&self) -> (Vec<f64>, Vec<f64>) {
-        (
-            (0..self.nx).map(|i| (i as f64 + 0.5) * self.dx()).collect(),
-            (0..self.ny).map(|j| (j as f64 + 0.5) * self.dy()).collect(),
-        )
-    }
-}
 
 /// Per-cell sums over samples.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -209,7 +176,7 @@ pub struct Measurements {
     pub fields: Field,
     pub circulation_field: Field,
     /// Per-window mean velocity and number density on the main grid,
-    /// [window][cell].
+    /// `[window][cell]`.
     pub window_ux: Vec<Vec<f64>>,
     pub window_uy: Vec<Vec<f64>>,
     pub window_density: Vec<Vec<f64>>,
@@ -258,12 +225,9 @@ pub struct FieldSampler {
     kinetic_sum: f64,
     window_start_time: f64,
     window_start_counters: Counters,
-    /// Periodic channel: Σ v_y per main-grid column over the current block of
-    /// samples, and the first mode of J of every finished block (observe::rolls).
-    roll_column_vy: Vec<f64>,
-    roll_block_samples: u64,
-    roll_times: Vec<f64>,
-    roll_modes: Vec<(f64, f64)>,
+    /// Periodic channel: the fine series of the rolls' first mode
+    /// (observe::rolls), fed from the same samples.
+    rolls: RollSeries,
 }
 
 impl FieldSampler {
@@ -294,10 +258,7 @@ impl FieldSampler {
             kinetic_sum: 0.0,
             window_start_time: sim.time(),
             window_start_counters: *sim.counters(),
-            roll_column_vy: vec![0.0; main.nx],
-            roll_block_samples: 0,
-            roll_times: Vec::new(),
-            roll_modes: Vec::new(),
+            rolls: RollSeries::new(&main),
         }
     }
 
@@ -420,8 +381,8 @@ impl FieldSampler {
             window_ux: self.window_ux.clone(),
             window_uy: self.window_uy.clone(),
             window_density: self.window_density.clone(),
-            roll_times: self.roll_times.clone(),
-            roll_modes: self.roll_modes.clone(),
+            roll_times: self.rolls.times().to_vec(),
+            roll_modes: self.rolls.modes().to_vec(),
             fields,
             circulation_field,
         }
@@ -429,6 +390,10 @@ impl FieldSampler {
 }
 
 impl Observer for FieldSampler {
+    fn end_window(&mut self, sim: &Simulation) {
+        FieldSampler::end_window(self, sim);
+    }
+
     fn sample(&mut self, sim: &Simulation, time: f64) {
         let mut kinetic = 0.0;
         for i in 0..sim.n() {
@@ -439,20 +404,11 @@ impl Observer for FieldSampler {
             self.window_circ.add(self.circ.cell_of(s.x, s.y), s.vx, s.vy);
             self.window_corr.add(self.corr.cell_of(s.x, s.y), s.vx, s.vy);
             if self.periodic_x {
-                self.roll_column_vy[cell % self.main.nx] += s.vy;
+                self.rolls.add(cell % self.main.nx, s.vy);
             }
         }
         if self.periodic_x {
-            self.roll_block_samples += 1;
-            if self.roll_block_samples == crate::observe::rolls::SUBWINDOW_SAMPLES {
-                // J(x) = Σ v_y in the column / (samples · column width)
-                let scale = 1.0 / (self.roll_block_samples as f64 * self.main.dx());
-                let j: Vec<f64> = self.roll_column_vy.iter().map(|v| v * scale).collect();
-                self.roll_modes.push(crate::observe::rolls::first_mode(&self.main, &j));
-                self.roll_times.push(time);
-                self.roll_column_vy.iter_mut().for_each(|v| *v = 0.0);
-                self.roll_block_samples = 0;
-            }
+            self.rolls.end_sample(&self.main, time);
         }
         self.kinetic_sum += kinetic / (2 * sim.n()) as f64;
         self.window_samples += 1;

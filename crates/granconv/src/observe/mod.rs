@@ -5,6 +5,7 @@
 pub mod circulation;
 pub mod correlation;
 pub mod fields;
+pub mod grid;
 pub mod rolls;
 pub mod stats;
 

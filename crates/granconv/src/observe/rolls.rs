@@ -18,10 +18,57 @@
 //! the field sampler from the same samples as the fields; the strength of
 //! the mode is taken from the windows.
 
-use super::fields::Grid;
+use super::grid::Grid;
 use super::stats::block_mean_error;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+
+/// The fine series of the first mode of J, fed one sample at a time: Σ v_y
+/// per column over the current block of [`SUBWINDOW_SAMPLES`] samples, and
+/// the time and first mode of every finished block.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RollSeries {
+    column_vy: Vec<f64>,
+    block_samples: u64,
+    times: Vec<f64>,
+    modes: Vec<(f64, f64)>,
+}
+
+impl RollSeries {
+    pub fn new(grid: &Grid) -> Self {
+        RollSeries { column_vy: vec![0.0; grid.nx], block_samples: 0, times: Vec::new(), modes: Vec::new() }
+    }
+
+    /// One disk's vertical velocity, in column `column`, at this sample.
+    #[inline(always)]
+    pub fn add(&mut self, column: usize, vy: f64) {
+        self.column_vy[column] += vy;
+    }
+
+    /// The sample at `time` is complete; a full block becomes one point of
+    /// the series.
+    pub fn end_sample(&mut self, grid: &Grid, time: f64) {
+        self.block_samples += 1;
+        if self.block_samples == SUBWINDOW_SAMPLES {
+            // J(x) = Σ v_y in the column / (samples · column width)
+            let scale = 1.0 / (self.block_samples as f64 * grid.dx());
+            let j: Vec<f64> = self.column_vy.iter().map(|v| v * scale).collect();
+            self.modes.push(first_mode(grid, &j));
+            self.times.push(time);
+            self.column_vy.iter_mut().for_each(|v| *v = 0.0);
+            self.block_samples = 0;
+        }
+    }
+
+    /// End times of the finished blocks.
+    pub fn times(&self) -> &[f64] {
+        &self.times
+    }
+    /// First mode (re, im) of J of each finished block.
+    pub fn modes(&self) -> &[(f64, f64)] {
+        &self.modes
+    }
+}
 
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct RollTravel {

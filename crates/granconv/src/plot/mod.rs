@@ -231,7 +231,7 @@ pub struct WindowFields<'a> {
     pub density: &'a [f64],
 }
 
-/// The per-window fields of a run, [window][cell].
+/// The per-window fields of a run, `[window][cell]`.
 #[derive(Clone, Copy)]
 pub struct WindowSeries<'a> {
     pub ux: &'a [Vec<f64>],
