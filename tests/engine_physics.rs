@@ -1,5 +1,5 @@
 //! Physics of the engine against exact identities and textbook results
-//! (MODEL.md, "Textbook checks"). Seeds are fixed; each tolerance is derived
+//! (docs/MODEL.md, "Textbook checks"). Seeds are fixed; each tolerance is derived
 //! from the statistics of the run, not tuned.
 
 use granconv::engine::{Observer, Simulation, Stop, Wall};

@@ -1,4 +1,4 @@
-//! Boundaries (MODEL.md in docs/, "Walls"): the wall kinds of the bottom
+//! Boundaries (docs/MODEL.md, "Walls"): the wall kinds of the bottom
 //! and the top, each owning its prediction (when a disk on its parabola
 //! reaches it) and its rule (the new normal velocity, and whether energy is
 //! exchanged), and the lateral boundary condition.

@@ -1,4 +1,4 @@
-//! The inelastic hard-disk pair rule (MODEL.md in docs/, "Collisions
+//! The inelastic hard-disk pair rule (docs/MODEL.md, "Collisions
 //! between disks").
 //!
 //! With v12 = c1 − c2 and n the unit vector from disk 2 to disk 1 at

@@ -8,7 +8,7 @@
 //! contact and lets disks tunnel through walls after long runs.
 //!
 //! Two disks fall alike, so their relative motion is a straight line and the
-//! pair collision time needs no gravity (MODEL.md).
+//! pair collision time needs no gravity (docs/MODEL.md).
 
 /// Time until the height, now `drop` above a level (`drop >= 0`), comes down
 /// to that level, moving with vertical velocity `vy` under gravity `g >= 0`.

@@ -9,8 +9,7 @@
 //! disk order and permutes it with the disks ([`ParticleKind::permute`],
 //! called by `DiskSet::permute`).
 //!
-//! Units: σ is the diameter of the reference disk, m its mass (MODEL.md in
-//! docs/). The x momentum of a disk is stored in fixed point, so Σ m v_x is
+//! Units: σ is the diameter of the reference disk, m its mass (docs/MODEL.md). The x momentum of a disk is stored in fixed point, so Σ m v_x is
 //! exact for any masses (see [`crate::Disk`]).
 
 use serde::{Deserialize, Serialize};

@@ -1,6 +1,6 @@
 //! granconv: event-driven simulation of granular gases of inelastic hard
 //! disks under gravity, and the measurement of convection in them
-//! (Ramírez, Risso & Cordero, PRL 85, 1230 (2000); see MODEL.md).
+//! (Ramírez, Risso & Cordero, PRL 85, 1230 (2000); see docs/MODEL.md).
 
 pub mod analysis;
 pub mod error;

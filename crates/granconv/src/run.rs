@@ -2,7 +2,7 @@
 //! report that becomes `summary.json`.
 //!
 //! The run's clock is collisions per particle, c = 2 · pair collisions / N
-//! (MODEL.md); with pair collisions switched off it counts wall collisions
+//! (docs/MODEL.md); with pair collisions switched off it counts wall collisions
 //! per particle instead. The run is cut into chunks only to report progress:
 //! stopping and resuming the event loop does not change the trajectory.
 

@@ -241,7 +241,7 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
             let _ = writeln!(
                 md,
                 "Fit: C_tot = b + A sqrt(qN - qN_c) above qN_c and b below, least squares over every run; the baseline b \
-                 is the positive floor that fluctuations give C_tot within a window (MODEL.md), fitted, not assumed. \
+                 is the positive floor that fluctuations give C_tot within a window (docs/MODEL.md), fitted, not assumed. \
                  Errors from bootstrap resamples over seeds.\n"
             );
             if let Some(f) = fit {

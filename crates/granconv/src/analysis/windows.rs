@@ -2,7 +2,7 @@
 //!
 //! Within one window the cells' mean velocities carry noise that is
 //! correlated between neighbours, which gives C_tot a positive floor that
-//! shrinks as windows grow (MODEL.md); a convective pattern that lives longer
+//! shrinks as windows grow (docs/MODEL.md); a convective pattern that lives longer
 //! than the window keeps its C_tot. Merging k successive windows of
 //! fields.npz (mass-weighted, on the correlation grid obtained by merging
 //! blocks of main-grid cells) gives C_tot for windows k times longer without

@@ -1,5 +1,5 @@
 //! The run configuration: TOML in, validated, and turned into engine
-//! parameters. Every key has a default (the paper's case, MODEL.md); unknown
+//! parameters. Every key has a default (the paper's case, docs/MODEL.md); unknown
 //! keys, wrong types and bad values are errors that name the key, and the
 //! file, line and column when the key came from a file.
 

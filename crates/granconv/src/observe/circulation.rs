@@ -1,4 +1,4 @@
-//! The circulation Φ of a velocity field on an nx × ny grid (MODEL.md).
+//! The circulation Φ of a velocity field on an nx × ny grid (docs/MODEL.md).
 //!
 //! Ring k (k = 0 outermost) is the set of cells with
 //! min(i, j, nx-1-i, ny-1-j) = k. The closed rectangle through the ring's

@@ -1,4 +1,4 @@
-//! The velocity correlation C_tot of the periodic channel (MODEL.md, and
+//! The velocity correlation C_tot of the periodic channel (docs/MODEL.md, and
 //! Eq. (2) of the paper): C(i, j) is the mean of u(i,j)·u(i',j') over the
 //! (up to) eight neighbour cells, x wrapping when the sides are periodic and
 //! only existing neighbours counted at the other edges; C_tot is the mean of

@@ -1,5 +1,5 @@
 //! Hydrodynamic fields on grids of cells, sampled at uniform times and
-//! averaged over windows (MODEL.md, "Fields" and "Scalar observables").
+//! averaged over windows (docs/MODEL.md, "Fields" and "Scalar observables").
 //!
 //! Each sample adds every disk's velocity to its cell: count, Σv, Σv². At the
 //! end of a window (a whole number of cycles of collisions per particle) the

@@ -196,7 +196,7 @@ pub fn elastic_equilibrium(level: Level) -> Outcome {
     let n = level.pick(1000, 3000);
     let mut s = sim(&sets(&[&format!("system.n={n}"), "collisions.q=0.0", "system.froude=2.5"]));
     let (height, width, g) = (s.params().height, s.params().width, s.params().gravity);
-    // relax for several thermal relaxation times N sqrt(π/T) (MODEL.md)
+    // relax for several thermal relaxation times N sqrt(π/T) (docs/MODEL.md)
     let per_particle = |c: u64| c * n as u64 / 2;
     s.run(Stop::PairCollisions(per_particle(level.pick(4000, 6000))), &mut ()).expect("runs");
     s.set_sample_interval(2.0);

@@ -1,5 +1,5 @@
 //! `granconv validate`: independent physics checks against exact identities
-//! and textbook theory (MODEL.md, "Textbook checks"; VALIDATION.md gives the
+//! and textbook theory (docs/MODEL.md, "Textbook checks"; VALIDATION.md gives the
 //! theory, the sources and how each tolerance is derived).
 //!
 //! Each check runs its own small simulation with a fixed seed and returns
