@@ -3,8 +3,7 @@
 
 use super::CliError;
 use clap::Args;
-use granconv::analysis::{Collected, SeriesFit, collect, report};
-use granconv::io::output::write_atomic;
+use granconv::analysis::CollectReport;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -21,41 +20,8 @@ pub fn run(args: CollectArgs) -> Result<(), CliError> {
 }
 
 /// The finished runs of the sweep in `dir`; an error when there is none.
-pub fn finished_runs(dir: &Path) -> Result<Collected, CliError> {
-    let collected = collect(dir).map_err(CliError::Input)?;
-    if collected.rows.is_empty() {
-        return Err(CliError::Failure(format!(
-            "no run in {} has finished yet (none has a summary.json)",
-            dir.display()
-        )));
-    }
-    Ok(collected)
-}
-
-/// Fits the onsets and draws the figures and report.md; returns the fits
-/// and the figures' names.
-pub fn figures(dir: &Path, collected: &Collected) -> Result<(Vec<SeriesFit>, Vec<String>), CliError> {
-    let fits = collected.fits();
-    let names = report::write(dir, collected, &fits).map_err(|e| CliError::Failure(format!("cannot draw: {e}")))?;
-    Ok((fits, names))
-}
-
-/// Collects the finished runs of `dir` and writes runs.csv, aggregated.csv,
-/// fits.json, the figures and report.md.
 pub fn analyse(dir: &Path, quiet: bool) -> Result<(), CliError> {
-    let collected = finished_runs(dir)?;
-    let write = |name: &str, text: &str| write_atomic(&dir.join(name), text.as_bytes()).map_err(CliError::from);
-    write("runs.csv", &collected.runs_csv())?;
-    write("aggregated.csv", &collected.aggregated_csv())?;
-    let (fits, figures) = figures(dir, &collected)?;
-    let record = serde_json::json!({
-        "granconv": env!("CARGO_PKG_VERSION"),
-        "sweep": collected.plan.name,
-        "runs_collected": collected.rows.len(),
-        "analysis": collected.plan.analysis,
-        "fits": fits,
-    });
-    write("fits.json", &serde_json::to_string_pretty(&record).map_err(|e| CliError::Failure(e.to_string()))?)?;
+    let CollectReport { collected, fits, figures } = granconv::analysis::analyse(dir)?;
     if !quiet {
         println!(
             "collected {} of {} runs from {}{}",

@@ -17,13 +17,13 @@ pub struct PlotArgs {
 
 pub fn run(args: PlotArgs) -> Result<(), CliError> {
     if args.dir.join("plan.json").exists() {
-        let collected = super::collect_cmd::finished_runs(&args.dir)?;
+        let collected = granconv::analysis::finished_runs(&args.dir)?;
         if args.runs {
             for r in &collected.rows {
                 run_pictures(&args.dir.join("runs").join(&r.name))?;
             }
         }
-        let (_, names) = super::collect_cmd::figures(&args.dir, &collected)?;
+        let (_, names) = granconv::analysis::figures(&args.dir, &collected)?;
         for name in names {
             println!("{}", args.dir.join(format!("{name}.png")).display());
         }

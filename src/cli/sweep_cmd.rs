@@ -6,15 +6,12 @@
 use super::run_cmd::interrupt_flag;
 use super::{CliError, collect_cmd};
 use clap::{Args, ValueEnum};
-use granconv::run::Progress;
-use granconv::run_folder::{Job, RunLock, Slot, inspect, peek, run_job};
+use granconv::sweep::local::{self, SweepEvent};
 use granconv::sweep::{Plan, SweepError, presets, slurm};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
 
 #[derive(Args, Debug)]
 pub struct SweepArgs {
@@ -109,7 +106,7 @@ fn emit_slurm(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError>
     println!("submit:   sbatch {}", script.display());
     println!(
         "or:       parallel -j {} {} run --manifest {} --index {{}} ::: $(seq 0 {})",
-        args.jobs.unwrap_or_else(default_jobs),
+        args.jobs.unwrap_or_else(local::default_jobs),
         binary.display(),
         abs.join("manifest.tsv").display(),
         plan.runs.len().saturating_sub(1)
@@ -118,172 +115,68 @@ fn emit_slurm(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError>
     Ok(())
 }
 
-fn default_jobs() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
-}
-
-/// Overall progress of the runs in flight.
-struct Overall {
-    bar: Option<ProgressBar>,
-    /// Cycles of the runs done, and of each worker's current run.
-    done: f64,
-    current: Vec<f64>,
-    total: f64,
-}
-
-impl Overall {
-    fn update(&mut self) {
-        if let Some(bar) = &self.bar {
-            let cycles = self.done + self.current.iter().sum::<f64>();
-            bar.set_position((1000.0 * cycles / self.total.max(1e-9)) as u64);
-        }
-    }
-
-    fn say(&self, line: &str) {
-        match &self.bar {
-            Some(bar) => bar.println(line),
-            None => eprintln!("{line}"),
-        }
-    }
-}
-
+/// Runs the sweep here, with one overall progress bar (plain lines off a
+/// terminal) and a line per finished run.
 fn run_local(plan: &Plan, dir: &Path, args: &SweepArgs) -> Result<(), CliError> {
-    // a first look, to report; each worker looks again under the run's lock
-    let mut todo = Vec::new();
-    let (mut finished, mut resuming) = (0, 0);
-    for r in &plan.runs {
-        match peek(&dir.join("runs").join(&r.name), &r.config) {
-            Slot::Finished => finished += 1,
-            Slot::Resume(_) => {
-                resuming += 1;
-                todo.push(r);
-            }
-            Slot::Fresh => todo.push(r),
-        }
-    }
-    let jobs = args.jobs.unwrap_or_else(default_jobs).min(todo.len().max(1));
-    let cycles = |r: &granconv::sweep::PlannedRun| (r.config.run.warmup_cycles + r.config.run.cycles) as f64;
-    let total: f64 = todo.iter().map(|r| cycles(r)).sum();
-    if !args.quiet {
-        eprintln!(
-            "granconv {}: sweep `{}`, {} runs in {} ({} finished already, {} to continue from checkpoints), {} at once",
-            env!("CARGO_PKG_VERSION"),
-            plan.name,
-            plan.runs.len(),
-            dir.display(),
-            finished,
-            resuming,
-            jobs
-        );
-    }
-    let bar = (!args.quiet && std::io::stderr().is_terminal() && !todo.is_empty()).then(|| {
-        let bar = ProgressBar::new(1000);
-        bar.set_style(
-            ProgressStyle::with_template("sweep [{bar:40.cyan/blue}] {percent:>3}% {msg} ETA {eta}")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar
-    });
-    let overall = Mutex::new(Overall { bar, done: 0.0, current: vec![0.0; jobs], total });
-    let interrupt = interrupt_flag()?;
-    let next = AtomicUsize::new(0);
-    let completed = AtomicUsize::new(finished);
-    let failures = Mutex::new(Vec::<String>::new());
+    let bar: Mutex<Option<ProgressBar>> = Mutex::new(None);
+    let say = |line: &str| match bar.lock().expect("no panics").as_ref() {
+        Some(b) => b.println(line),
+        None => eprintln!("{line}"),
+    };
     let count = plan.runs.len();
-    let start = Instant::now();
-    std::thread::scope(|scope| {
-        for worker in 0..jobs {
-            let (overall, next, completed, failures, todo, interrupt) =
-                (&overall, &next, &completed, &failures, &todo, &interrupt);
-            scope.spawn(move || {
-                loop {
-                    if interrupt.load(Ordering::Relaxed) {
-                        break;
-                    }
-                    let k = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(run) = todo.get(k) else { break };
-                    let out = dir.join("runs").join(&run.name);
-                    let lock = match RunLock::try_acquire(&out) {
-                        Ok(Some(lock)) => lock,
-                        outcome => {
-                            let why = match outcome {
-                                Err(e) => format!("cannot lock it: {e}"),
-                                _ => "another process is running it right now".to_string(),
-                            };
-                            overall.lock().expect("no panics").say(&format!("run {} skipped: {why}", run.name));
-                            failures.lock().expect("no panics").push(format!("{}: {why}", run.name));
-                            continue;
-                        }
-                    };
-                    let resume = match inspect(&out, &run.config, &lock) {
-                        Slot::Finished => continue,
-                        Slot::Resume(state) => Some(*state),
-                        Slot::Fresh => None,
-                    };
-                    let job = Job { config: run.config.clone(), out, resume, force: false, no_plots: args.no_plots };
-                    let t0 = Instant::now();
-                    let mut progress = |p: Progress| {
-                        let mut o = overall.lock().expect("no panics");
-                        o.current[worker] = p.cycles_done;
-                        o.update();
-                    };
-                    let outcome = run_job(job, interrupt, &mut progress);
-                    let mut o = overall.lock().expect("no panics");
-                    o.current[worker] = 0.0;
-                    o.done += cycles(run);
-                    o.update();
-                    match outcome {
-                        Ok(s) => {
-                            let n = completed.fetch_add(1, Ordering::Relaxed) + 1;
-                            if !args.quiet {
-                                let m = &s.measured;
-                                o.say(&format!(
-                                    "[{n}/{count}] {} in {:.0} s: Φ = {:.4} ± {:.4}, Δ = {:.4}, C_tot = {:.5}",
-                                    run.name,
-                                    t0.elapsed().as_secs_f64(),
-                                    m.circulation,
-                                    m.circulation_err,
-                                    m.delta,
-                                    m.c_tot
-                                ));
-                            }
-                        }
-                        Err(_) if interrupt.load(Ordering::Relaxed) => {}
-                        Err(e) => {
-                            let m = e.to_string();
-                            o.say(&format!("run {} failed: {m}", run.name));
-                            failures.lock().expect("no panics").push(format!("{}: {m}", run.name));
-                        }
-                    }
-                }
-            });
+    let events = |e: SweepEvent| match e {
+        SweepEvent::Start { runs, finished, resuming, jobs } => {
+            if !args.quiet {
+                eprintln!(
+                    "granconv {}: sweep `{}`, {runs} runs in {} ({finished} finished already, {resuming} to continue from checkpoints), {jobs} at once",
+                    env!("CARGO_PKG_VERSION"),
+                    plan.name,
+                    dir.display(),
+                );
+            }
+            if !args.quiet && std::io::stderr().is_terminal() && finished < runs {
+                let b = ProgressBar::new(1000);
+                b.set_style(
+                    ProgressStyle::with_template("sweep [{bar:40.cyan/blue}] {percent:>3}% {msg} ETA {eta}")
+                        .expect("valid template")
+                        .progress_chars("=> "),
+                );
+                *bar.lock().expect("no panics") = Some(b);
+            }
         }
-    });
-    let overall = overall.into_inner().expect("no panics");
-    if let Some(bar) = &overall.bar {
-        bar.finish_and_clear();
+        SweepEvent::Progress { cycles_done, cycles_total } => {
+            if let Some(b) = bar.lock().expect("no panics").as_ref() {
+                b.set_position((1000.0 * cycles_done / cycles_total.max(1e-9)) as u64);
+            }
+        }
+        SweepEvent::Finished { name, finished, seconds, summary } => {
+            if !args.quiet {
+                let m = &summary.measured;
+                say(&format!(
+                    "[{finished}/{count}] {name} in {seconds:.0} s: Φ = {:.4} ± {:.4}, Δ = {:.4}, C_tot = {:.5}",
+                    m.circulation, m.circulation_err, m.delta, m.c_tot
+                ));
+            }
+        }
+        SweepEvent::Failed { name, why } => say(&format!("run {name} failed: {why}")),
+        SweepEvent::Skipped { name, why } => say(&format!("run {name} skipped: {why}")),
+    };
+    let interrupt = interrupt_flag()?;
+    let outcome =
+        local::run_local(plan, dir, args.jobs.unwrap_or_else(local::default_jobs), args.no_plots, &interrupt, &events);
+    if let Some(b) = bar.lock().expect("no panics").take() {
+        b.finish_and_clear();
     }
-    if interrupt.load(Ordering::Relaxed) {
-        return Err(CliError::Failure(format!(
-            "interrupted: the runs in flight wrote checkpoints; run the same command again to continue ({} of {count} runs finished)",
-            completed.load(Ordering::Relaxed)
-        )));
-    }
+    let outcome = outcome?;
     if !args.quiet {
-        eprintln!(
-            "sweep: {} of {count} runs finished, {:.0} s",
-            completed.load(Ordering::Relaxed),
-            start.elapsed().as_secs_f64()
-        );
+        eprintln!("sweep: {} of {count} runs finished, {:.0} s", outcome.finished, outcome.seconds);
     }
-    let failures = failures.into_inner().expect("no panics");
     collect_cmd::analyse(dir, args.quiet)?;
-    if !failures.is_empty() {
+    if !outcome.failures.is_empty() {
         return Err(CliError::Failure(format!(
             "{} runs failed (the others are collected): {}",
-            failures.len(),
-            failures.join("; ")
+            outcome.failures.len(),
+            outcome.failures.join("; ")
         )));
     }
     Ok(())

@@ -202,6 +202,27 @@ impl<K: ParticleKind> Simulation<K> {
         &self.state.disks.kind
     }
 
+    /// Changes the restitution from now on (a quench, a ramp of qN). Pending
+    /// events do not depend on it, and the ledger books what each collision
+    /// takes, so it stays closed across the change.
+    pub fn set_restitution(&mut self, restitution: f64) -> Result<(), String> {
+        if !(0.0..=1.0).contains(&restitution) {
+            return Err(format!("the restitution must be in [0, 1], not {restitution}"));
+        }
+        self.params.restitution = restitution;
+        Ok(())
+    }
+
+    /// Changes the temperature of the thermal walls from now on; the ledger
+    /// books what the walls give, so it stays closed across the change.
+    pub fn set_wall_temperature(&mut self, temperature: f64) -> Result<(), String> {
+        if !(temperature > 0.0 && temperature.is_finite()) {
+            return Err(format!("the wall temperature must be positive, not {temperature}"));
+        }
+        self.params.wall_temperature = temperature;
+        Ok(())
+    }
+
     /// Sample the state every `interval` time units from now on (observers
     /// get [`Observer::sample`] at t = k · interval).
     pub fn set_sample_interval(&mut self, interval: f64) {

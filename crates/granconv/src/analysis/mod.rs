@@ -272,3 +272,52 @@ pub struct SeriesFit {
     /// None when too few runs are in range.
     pub fit: Option<OnsetFit>,
 }
+
+/// A collected sweep: what [`analyse`] found and wrote.
+pub struct CollectReport {
+    pub collected: Collected,
+    pub fits: Vec<SeriesFit>,
+    /// The figures' names (each written as NAME.png and NAME.svg).
+    pub figures: Vec<String>,
+}
+
+/// The finished runs of a sweep folder; none finished is an error.
+pub fn finished_runs(dir: &Path) -> Result<Collected, crate::Error> {
+    let collected = collect(dir).map_err(crate::Error::Input)?;
+    if collected.rows.is_empty() {
+        return Err(crate::Error::Failure(format!(
+            "no run in {} has finished yet (none has a summary.json)",
+            dir.display()
+        )));
+    }
+    Ok(collected)
+}
+
+/// The onset fits of a collected sweep, and its figures and report.md drawn
+/// into `dir`.
+pub fn figures(dir: &Path, collected: &Collected) -> Result<(Vec<SeriesFit>, Vec<String>), crate::Error> {
+    let fits = collected.fits();
+    let names = report::write(dir, collected, &fits).map_err(|e| crate::Error::Failure(format!("cannot draw: {e}")))?;
+    Ok((fits, names))
+}
+
+/// `granconv collect`: runs.csv, aggregated.csv, fits.json, the figures and
+/// report.md of the sweep folder `dir`, from the runs finished so far.
+pub fn analyse(dir: &Path) -> Result<CollectReport, crate::Error> {
+    let collected = finished_runs(dir)?;
+    let write = |name: &str, text: &str| {
+        crate::io::output::write_atomic(&dir.join(name), text.as_bytes()).map_err(crate::Error::from)
+    };
+    write("runs.csv", &collected.runs_csv())?;
+    write("aggregated.csv", &collected.aggregated_csv())?;
+    let (fits, figures) = figures(dir, &collected)?;
+    let record = serde_json::json!({
+        "granconv": env!("CARGO_PKG_VERSION"),
+        "sweep": collected.plan.name,
+        "runs_collected": collected.rows.len(),
+        "analysis": collected.plan.analysis,
+        "fits": fits,
+    });
+    write("fits.json", &serde_json::to_string_pretty(&record).map_err(|e| crate::Error::Failure(e.to_string()))?)?;
+    Ok(CollectReport { collected, fits, figures })
+}

@@ -10,8 +10,9 @@ use crate::run::RunState;
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"GRANCKPT";
-/// Bump when RunState changes shape.
-pub const FORMAT_VERSION: u32 = 2;
+/// Bump when RunState changes shape (3: the engine's ground state holds its
+/// per-disk arrays as one set, granconv-engine 0.1).
+pub const FORMAT_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 #[derive(Debug, thiserror::Error)]

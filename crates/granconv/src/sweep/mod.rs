@@ -16,6 +16,7 @@
 //! Local sweeps, `granconv run --manifest`, Slurm arrays and GNU parallel all
 //! go through the same manifest, so a run is the same run wherever it ran.
 
+pub mod local;
 pub mod presets;
 pub mod slurm;
 
