@@ -1,0 +1,377 @@
+//! `granconv._core`: the Rust side of the Python package. Thin: every run,
+//! sweep and collection goes through the same library functions as the
+//! `granconv` command (`granconv::run_folder::run_job`,
+//! `granconv::sweep::local::run_local`, `granconv::analysis::analyse`), so
+//! results are bit for bit those of the command. Long calls release the
+//! GIL; their progress callbacks take it back briefly, call the Python
+//! progress function and check for signals, so Ctrl-C stops a run the way
+//! SIGINT stops the command (a checkpoint, then KeyboardInterrupt).
+
+use granconv::engine::{Simulation as Engine, Stop};
+use granconv::io::config::{Config, MeasureConfig};
+use granconv::observe::fields::FieldSampler;
+use granconv::run_folder::{Job, resumable_state, run_job};
+use granconv::sweep::Plan;
+use granconv::sweep::local::{SweepEvent, default_jobs, run_local};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The library's error as a Python exception: bad input → ValueError,
+/// interrupted → KeyboardInterrupt, anything else → RuntimeError.
+fn to_py(e: granconv::Error) -> PyErr {
+    match e {
+        granconv::Error::Interrupted(_) => PyKeyboardInterrupt::new_err(e.to_string()),
+        e if e.is_bad_input() => PyValueError::new_err(e.to_string()),
+        e => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+fn config_from(text: &str, name: &str, overrides: &[String]) -> PyResult<Config> {
+    Config::from_toml(text, name, overrides).map_err(|e| to_py(e.into()))
+}
+
+/// Checks a config (TOML text plus `key=value` overrides, values as TOML)
+/// and returns it as the TOML a run folder's config.toml holds.
+#[pyfunction]
+#[pyo3(signature = (text, name, overrides))]
+fn check_config(text: &str, name: &str, overrides: Vec<String>) -> PyResult<String> {
+    Ok(config_from(text, name, &overrides)?.to_toml())
+}
+
+/// The config as JSON (nested objects).
+#[pyfunction]
+fn config_json(text: &str) -> PyResult<String> {
+    let config = config_from(text, "config", &[])?;
+    serde_json::to_string(&config).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// The next free `BASE/run-NNNN`.
+#[pyfunction]
+fn next_run_dir(base: &str) -> String {
+    granconv::io::output::next_run_dir(Path::new(base)).display().to_string()
+}
+
+/// Calls the Python progress function (if any) and checks for signals; a
+/// pending KeyboardInterrupt sets the interrupt flag, so the run stops at
+/// its next chunk with a checkpoint.
+fn report(progress: &Option<Py<PyAny>>, interrupt: &AtomicBool, done: f64, total: f64) {
+    Python::attach(|py| {
+        if py.check_signals().is_err() {
+            interrupt.store(true, Ordering::SeqCst);
+            return;
+        }
+        if let Some(f) = progress
+            && let Err(e) = f.call1(py, (done, total))
+        {
+            // a failing progress function stops the run rather than being lost
+            e.restore(py);
+            interrupt.store(true, Ordering::SeqCst);
+        }
+    });
+}
+
+fn do_job(py: Python<'_>, job: Job, progress: Option<Py<PyAny>>) -> PyResult<String> {
+    let interrupt = AtomicBool::new(false);
+    let outcome =
+        py.detach(|| run_job(job, &interrupt, &mut |p| report(&progress, &interrupt, p.cycles_done, p.cycles_total)));
+    if let Some(err) = PyErr::take(py) {
+        return Err(err);
+    }
+    let summary = outcome.map_err(to_py)?;
+    serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// Runs a config into the folder `out`, as `granconv run`; returns
+/// summary.json's content.
+#[pyfunction]
+#[pyo3(signature = (config, out, force, no_plots, progress=None))]
+fn run(
+    py: Python<'_>,
+    config: &str,
+    out: &str,
+    force: bool,
+    no_plots: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let config = config_from(config, "config", &[])?;
+    do_job(py, Job { config, out: PathBuf::from(out), resume: None, force, no_plots }, progress)
+}
+
+/// Continues the interrupted run in `out` from its checkpoint.
+#[pyfunction]
+#[pyo3(signature = (out, no_plots, progress=None))]
+fn resume(py: Python<'_>, out: &str, no_plots: bool, progress: Option<Py<PyAny>>) -> PyResult<String> {
+    let state = resumable_state(Path::new(out)).map_err(to_py)?;
+    let job = Job { config: state.config.clone(), out: PathBuf::from(out), resume: Some(state), force: true, no_plots };
+    do_job(py, job, progress)
+}
+
+/// Runs a sweep (its TOML text; `base` is the folder relative paths in it
+/// start from) in `out` on `jobs` cores (0: all), then collects it.
+#[pyfunction]
+#[pyo3(signature = (text, name, base, out, jobs, force, no_plots, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn sweep(
+    py: Python<'_>,
+    text: &str,
+    name: &str,
+    base: &str,
+    out: &str,
+    jobs: usize,
+    force: bool,
+    no_plots: bool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<()> {
+    let plan = Plan::from_toml(text, name, name, Path::new(base), &[]).map_err(|e| {
+        if e.is_bad_input() { PyValueError::new_err(e.to_string()) } else { PyRuntimeError::new_err(e.to_string()) }
+    })?;
+    let dir = PathBuf::from(out);
+    plan.write(&dir, text, force).map_err(|e| {
+        if e.is_bad_input() { PyValueError::new_err(e.to_string()) } else { PyRuntimeError::new_err(e.to_string()) }
+    })?;
+    let interrupt = AtomicBool::new(false);
+    let jobs = if jobs == 0 { default_jobs() } else { jobs };
+    let outcome = py.detach(|| {
+        let events = |e: SweepEvent| {
+            if let SweepEvent::Progress { cycles_done, cycles_total } = e {
+                report(&progress, &interrupt, cycles_done, cycles_total);
+            }
+        };
+        run_local(&plan, &dir, jobs, no_plots, &interrupt, &events)
+    });
+    if let Some(err) = PyErr::take(py) {
+        return Err(err);
+    }
+    let outcome = outcome.map_err(|e| {
+        if interrupt.load(Ordering::SeqCst) { PyKeyboardInterrupt::new_err(e.to_string()) } else { to_py(e) }
+    })?;
+    granconv::analysis::analyse(&dir).map_err(to_py)?;
+    if !outcome.failures.is_empty() {
+        return Err(PyRuntimeError::new_err(format!(
+            "{} runs failed (the others are collected): {}",
+            outcome.failures.len(),
+            outcome.failures.join("; ")
+        )));
+    }
+    Ok(())
+}
+
+/// runs.csv, aggregated.csv, fits.json, figures and report.md of a sweep folder.
+#[pyfunction]
+fn collect(py: Python<'_>, path: &str) -> PyResult<()> {
+    py.detach(|| granconv::analysis::analyse(Path::new(path)).map(|_| ())).map_err(to_py)
+}
+
+/// A simulation under step-by-step control (granconv.Simulation wraps it).
+#[pyclass(module = "granconv._core")]
+struct Simulation {
+    engine: Engine,
+    config: Config,
+    sampler: Option<FieldSampler>,
+}
+
+/// Pair collisions per chunk between two signal checks.
+const CHUNK_PER_DISK: u64 = 20;
+
+impl Simulation {
+    /// Advances to `stop` in chunks (each ends where `chunk` says), checking
+    /// for Ctrl-C between chunks with the GIL released inside them.
+    fn advance_in_chunks(&mut self, py: Python<'_>, stop_at: impl Fn(&Engine) -> Option<Stop>) -> PyResult<()> {
+        while let Some(stop) = stop_at(&self.engine) {
+            let (engine, sampler) = (&mut self.engine, &mut self.sampler);
+            py.detach(|| engine.run(stop, sampler)).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            py.check_signals()?;
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    fn new(config: &str) -> PyResult<Self> {
+        let config = config_from(config, "config", &[])?;
+        let params = config.resolve().params;
+        let mut engine = Engine::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        engine.set_sample_interval(config.measure.sample_interval);
+        Ok(Simulation { engine, config, sampler: None })
+    }
+
+    /// Advances by `n` pair collisions.
+    fn advance_collisions(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
+        let target = self.engine.counters().pair_collisions + n;
+        let chunk = CHUNK_PER_DISK * self.engine.n() as u64;
+        self.advance_in_chunks(py, |e| {
+            let now = e.counters().pair_collisions;
+            (now < target).then(|| Stop::PairCollisions(target.min(now + chunk)))
+        })
+    }
+
+    /// Advances by `dt` time units.
+    fn advance_time(&mut self, py: Python<'_>, dt: f64) -> PyResult<()> {
+        let target = self.engine.time() + dt;
+        // a chunk of time in which about CHUNK_PER_DISK collisions per disk happen
+        let chunk = (CHUNK_PER_DISK as f64 / 2.0).max(1.0);
+        self.advance_in_chunks(py, |e| (e.time() < target).then(|| Stop::Time(target.min(e.time() + chunk))))
+    }
+
+    #[getter]
+    fn n(&self) -> usize {
+        self.engine.n()
+    }
+    #[getter]
+    fn time(&self) -> f64 {
+        self.engine.time()
+    }
+    #[getter]
+    fn pair_collisions(&self) -> u64 {
+        self.engine.counters().pair_collisions
+    }
+    #[getter]
+    fn wall_collisions(&self) -> u64 {
+        self.engine.counters().wall_collisions
+    }
+    #[getter]
+    fn temperature(&self) -> f64 {
+        self.engine.kinetic_temperature()
+    }
+    #[getter]
+    fn momentum_x(&self) -> f64 {
+        self.engine.momentum_x()
+    }
+    #[getter]
+    fn restitution(&self) -> f64 {
+        self.engine.params().restitution
+    }
+    #[getter]
+    fn wall_temperature(&self) -> f64 {
+        self.engine.params().wall_temperature
+    }
+
+    fn set_restitution(&mut self, r: f64) -> PyResult<()> {
+        self.engine.set_restitution(r).map_err(PyValueError::new_err)
+    }
+    fn set_wall_temperature(&mut self, t: f64) -> PyResult<()> {
+        self.engine.set_wall_temperature(t).map_err(PyValueError::new_err)
+    }
+
+    /// N×2 positions at the current time.
+    fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let t = self.engine.time();
+        let rows: Vec<Vec<f64>> = (0..self.engine.n())
+            .map(|i| {
+                let s = self.engine.state_at(i, t);
+                vec![s.x, s.y]
+            })
+            .collect();
+        PyArray2::from_vec2(py, &rows).expect("rows of two")
+    }
+
+    /// N×2 velocities at the current time.
+    fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let t = self.engine.time();
+        let rows: Vec<Vec<f64>> = (0..self.engine.n())
+            .map(|i| {
+                let s = self.engine.state_at(i, t);
+                vec![s.vx, s.vy]
+            })
+            .collect();
+        PyArray2::from_vec2(py, &rows).expect("rows of two")
+    }
+
+    /// Each row's disk number in the initial state.
+    fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
+        let ids: Vec<u32> = (0..self.engine.n()).map(|i| self.engine.disk_id(i)).collect();
+        PyArray1::from_vec(py, ids)
+    }
+
+    fn energy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let c = self.engine.counters();
+        d.set_item("total", self.engine.total_energy())?;
+        d.set_item("initial", self.engine.initial_energy())?;
+        d.set_item("injected", c.injected())?;
+        d.set_item("dissipated", c.dissipated.value())?;
+        d.set_item("ledger_error", self.engine.ledger_error())?;
+        Ok(d)
+    }
+
+    fn attach_measurements(&mut self) {
+        let m = &self.config.measure;
+        self.sampler = Some(FieldSampler::new(
+            &self.engine,
+            MeasureConfig::grid_cells(m.grid),
+            MeasureConfig::grid_cells(m.circulation_grid),
+            MeasureConfig::grid_cells(m.correlation_grid),
+        ));
+    }
+
+    fn end_window(&mut self) -> PyResult<()> {
+        let s = self.sampler.as_mut().ok_or_else(|| PyValueError::new_err("call attach_measurements() first"))?;
+        s.end_window(&self.engine);
+        Ok(())
+    }
+
+    fn window_fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.sampler.as_ref().ok_or_else(|| PyValueError::new_err("call attach_measurements() first"))?;
+        let m = s.finish();
+        let (Some(w), Some(ux), Some(uy), Some(density)) =
+            (m.windows.last(), m.window_ux.last(), m.window_uy.last(), m.window_density.last())
+        else {
+            return Err(PyValueError::new_err("no window has been closed yet: call end_window()"));
+        };
+        let g = m.fields.grid;
+        let d = PyDict::new(py);
+        let grid = |v: &[f64]| PyArray1::from_slice(py, v).reshape([g.ny, g.nx]);
+        d.set_item("ux", grid(ux)?)?;
+        d.set_item("uy", grid(uy)?)?;
+        d.set_item("density", grid(density)?)?;
+        for (k, v) in [
+            ("time", w.time),
+            ("delta", w.delta),
+            ("heat_flux_base", w.heat_flux_base),
+            ("dissipation_rate", w.dissipation_rate),
+            ("circulation", w.circulation),
+            ("c_tot", w.c_tot),
+            ("temperature", w.temperature),
+        ] {
+            d.set_item(k, v)?;
+        }
+        Ok(d)
+    }
+
+    fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.sampler.as_ref().ok_or_else(|| PyValueError::new_err("call attach_measurements() first"))?;
+        let f = s.finish().fields;
+        let g = f.grid;
+        let d = PyDict::new(py);
+        let grid = |v: &[f64]| PyArray1::from_slice(py, v).reshape([g.ny, g.nx]);
+        d.set_item("density", grid(&f.number_density)?)?;
+        d.set_item("area_fraction", grid(&f.area_fraction)?)?;
+        d.set_item("ux", grid(&f.ux)?)?;
+        d.set_item("uy", grid(&f.uy)?)?;
+        d.set_item("temperature", grid(&f.temperature)?)?;
+        let (x, y) = g.centres();
+        d.set_item("x", PyArray1::from_vec(py, x))?;
+        d.set_item("y", PyArray1::from_vec(py, y))?;
+        Ok(d)
+    }
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(check_config, m)?)?;
+    m.add_function(wrap_pyfunction!(config_json, m)?)?;
+    m.add_function(wrap_pyfunction!(next_run_dir, m)?)?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(resume, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(collect, m)?)?;
+    m.add_class::<Simulation>()?;
+    Ok(())
+}

@@ -1,0 +1,230 @@
+"""Tests of the Python package against the command line and the physics
+identities: bit-identical runs, arrays, errors, the GIL, Ctrl-C and resume,
+advancing in pieces, a quench with the ledger closed, sweeps."""
+
+import json
+import os
+import signal
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import granconv
+
+REPO = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("GRANCONV_BIN", REPO / "target" / "release" / "granconv"))
+TIMINGS = ("cpu_seconds", "wall_seconds", "collisions_per_second")
+
+SMALL = {
+    "system": {"n": 300},
+    "run": {"seed": 3, "cycle": 50, "warmup_cycles": 2, "cycles": 4},
+    "measure": {"grid": [6, 6], "circulation_grid": [6, 6], "correlation_grid": [3, 3]},
+}
+
+
+def cli(*args):
+    assert BIN.exists(), f"build the command first (cargo build --release): {BIN}"
+    return subprocess.run([str(BIN), *map(str, args)], capture_output=True, text=True)
+
+
+def summary_without_timings(path):
+    s = json.loads((Path(path) / "summary.json").read_text())
+    for k in TIMINGS:
+        s.pop(k)
+    return s
+
+
+def same_fields(a, b):
+    fa, fb = np.load(Path(a) / "fields.npz"), np.load(Path(b) / "fields.npz")
+    assert sorted(fa.files) == sorted(fb.files)
+    for k in fa.files:
+        if k == "metadata_json":
+            continue
+        assert fa[k].dtype == fb[k].dtype and fa[k].shape == fb[k].shape, k
+        assert fa[k].tobytes() == fb[k].tobytes(), f"{k} differs"
+
+
+def test_a_python_run_equals_the_cli_run_bit_for_bit(tmp_path):
+    cfg = granconv.Config(SMALL)
+    run = granconv.run(cfg, tmp_path / "py", progress=False, plots=False)
+    (tmp_path / "c.toml").write_text(cfg.to_toml())
+    r = cli("run", tmp_path / "c.toml", "--out", tmp_path / "cli", "-q", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    assert summary_without_timings(tmp_path / "py") == summary_without_timings(tmp_path / "cli")
+    same_fields(tmp_path / "py", tmp_path / "cli")
+    s = run.summary
+    for k in TIMINGS:
+        s.pop(k)
+    assert s == summary_without_timings(tmp_path / "cli")
+    for name in ("windows.csv", "profiles.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+
+
+def test_arrays_have_the_grid_shapes_and_load_reads_a_cli_run(tmp_path):
+    r = cli(
+        "run", "--out", tmp_path / "cli", "-q", "--no-plots",
+        "--set", "system.n=300", "--set", "run.cycle=50", "--set", "run.warmup_cycles=1",
+        "--set", "run.cycles=3", "--set", "measure.grid=[8, 5]",
+    )
+    assert r.returncode == 0, r.stderr
+    run = granconv.load(tmp_path / "cli")
+    f = run.fields
+    assert f["x"].shape == (8,) and f["y"].shape == (5,)
+    for name in ("density", "ux", "uy", "temperature", "area_fraction"):
+        assert f[name].dtype == np.float64, name
+        assert f[name].shape == (5, 8), name
+    assert f["metadata_json"].dtype == np.uint8
+    assert run.metadata["n"] == 300
+    assert len(run.windows) == 3
+    assert len(run.profiles) == 5
+    assert run.summary["n"] == 300 and run.config["system.n"] == 300
+
+
+def test_an_unfinished_or_foreign_folder_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="not a granconv run folder"):
+        granconv.load(tmp_path)
+    (tmp_path / "checkpoint.bin").write_bytes(b"x")
+    with pytest.raises(ValueError, match="has not finished"):
+        granconv.load(tmp_path)
+
+
+def test_config_errors_raise_valueerror_naming_the_key():
+    with pytest.raises(ValueError, match="collisions.qn"):
+        granconv.Config({"collisions": {"qn": -1}})
+    with pytest.raises(ValueError, match="system.nn"):
+        granconv.Config().set("system.nn", 3)
+    with pytest.raises(ValueError, match="walls.sides"):
+        granconv.Config.from_toml('[walls]\nsides = "round"\n')
+    cfg = granconv.Config()
+    cfg["collisions.qn"] = 8
+    assert cfg["collisions.qn"] == 8
+    assert granconv.Config.from_toml(cfg.to_toml()) == cfg
+    assert granconv.Config({"collisions": {"qn": 8}}) == cfg
+
+
+def test_the_gil_is_released_while_a_run_is_in_flight(tmp_path):
+    ticks = []
+    stop = threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(1)
+            time.sleep(0.001)
+
+    t = threading.Thread(target=count)
+    t.start()
+    cfg = granconv.Config(SMALL).set("system.n", 1000).set("run.cycles", 10)
+    t0 = time.perf_counter()
+    granconv.run(cfg, tmp_path / "r", progress=False, plots=False)
+    elapsed = time.perf_counter() - t0
+    stop.set()
+    t.join()
+    # a thread sleeping 1 ms a tick gets ~1000 ticks a second when it can
+    # run; with the GIL held for the whole run it would get a handful
+    assert elapsed > 0.3, "the run is too short to tell"
+    assert len(ticks) > 100 * elapsed, (len(ticks), elapsed)
+
+
+def test_ctrl_c_leaves_a_checkpoint_that_the_cli_resumes(tmp_path):
+    cfg = granconv.Config(SMALL).set("system.n", 1000).set("run.cycles", 60).set("run.checkpoint_every", 1)
+    out = tmp_path / "r"
+
+    def interrupt_later():
+        while not (out / "checkpoint.bin").exists():
+            time.sleep(0.002)
+        time.sleep(0.1)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    threading.Thread(target=interrupt_later, daemon=True).start()
+    with pytest.raises(KeyboardInterrupt, match="--resume"):
+        granconv.run(cfg, out, progress=False, plots=False)
+    assert (out / "checkpoint.bin").exists() and not (out / "summary.json").exists()
+    r = cli("run", "--resume", out, "-q", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    straight = granconv.run(cfg, tmp_path / "straight", progress=False, plots=False)
+    assert summary_without_timings(out) == summary_without_timings(straight.path)
+    same_fields(out, straight.path)
+
+
+def test_advancing_in_pieces_equals_one_advance_of_the_sum():
+    cfg = granconv.Config(SMALL).set("walls.sides", "periodic")
+    a, b = granconv.Simulation(cfg), granconv.Simulation(cfg)
+    a.advance(collisions=30_000)
+    for n in (1, 999, 10_000, 19_000):
+        b.advance(collisions=n)
+    assert a.pair_collisions == b.pair_collisions == 30_000
+    assert a.time == b.time
+    assert np.array_equal(a.ids, b.ids)
+    assert a.positions.tobytes() == b.positions.tobytes()
+    assert a.velocities.tobytes() == b.velocities.tobytes()
+    c, d = granconv.Simulation(cfg), granconv.Simulation(cfg)
+    c.advance(time=30.0)
+    for dt in (0.5, 12.25, 17.25):
+        d.advance(time=dt)
+    assert c.time == d.time == 30.0
+    assert c.positions.tobytes() == d.positions.tobytes()
+    assert c.momentum_x == 0.0
+
+
+def test_a_quench_keeps_the_energy_ledger_closed():
+    sim = granconv.Simulation(SMALL)
+    sim.advance(collisions=20_000)
+    sim.restitution = 0.5
+    sim.wall_temperature = 2.0
+    sim.advance(cycles=1)
+    e = sim.energy
+    assert e["ledger_error"] < 1e-10, e
+    assert sim.restitution == 0.5 and sim.wall_temperature == 2.0
+    assert e["dissipated"] > 0 and e["injected"] > 0
+    with pytest.raises(ValueError, match="restitution"):
+        sim.restitution = 1.5
+
+
+def test_built_in_measurements_attach_to_a_simulation():
+    sim = granconv.Simulation(SMALL)
+    sim.advance(cycles=1)
+    with pytest.raises(ValueError, match="attach_measurements"):
+        sim.fields()
+    sim.attach_measurements()
+    sim.advance(cycles=1)
+    sim.end_window()
+    w = sim.window_fields()
+    assert w["ux"].shape == (6, 6) and w["density"].dtype == np.float64
+    f = sim.fields()
+    assert f["temperature"].shape == (6, 6) and np.all(f["temperature"] > 0)
+    # about N disks on the grid: density × cell area summed
+    cell = (f["x"][1] - f["x"][0]) * (f["y"][1] - f["y"][0])
+    assert abs(f["density"].sum() * cell - sim.n) < 1e-6 * sim.n
+
+
+def test_a_sweep_and_its_collection_come_back_as_tables(tmp_path):
+    spec = {"name": "tiny", "seeds": 2, "set": SMALL | {"walls": {"sides": "periodic"}}, "vary": {"collisions.qn": [0, 10]}}
+    spec["set"] = {f"{s}.{k}": v for s, d in spec["set"].items() for k, v in d.items()}
+    result = granconv.sweep(spec, tmp_path / "sw", jobs=2, progress=False)
+    assert len(result.runs) == 4
+    assert set(result.runs["collisions.qn"]) == {0, 10}
+    assert len(result.aggregated) == 2
+    assert result.fits["sweep"] == "tiny"
+    assert result.run(result.runs["name"][0]).summary["n"] == 300
+    again = granconv.collect(tmp_path / "sw")
+    assert list(again.runs["name"]) == list(result.runs["name"])
+
+
+def test_progress_prints_plain_lines_without_tqdm(tmp_path, capsys, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_tqdm(name, *a, **k):
+        if name.startswith("tqdm"):
+            raise ImportError("no tqdm here")
+        return real_import(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", no_tqdm)
+    granconv.run(SMALL, tmp_path / "r", progress=True, plots=False)
+    out = capsys.readouterr().out
+    assert "run: 100%" in out
