@@ -23,8 +23,8 @@ mod common;
 use sha2::{Digest, Sha256};
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::{Command, Output};
+use std::time::Duration;
 
 const CASES: [&str; 4] = ["box", "channel", "ideal", "tc"];
 const TIMINGS: [&str; 3] = ["cpu_seconds", "wall_seconds", "collisions_per_second"];
@@ -89,21 +89,8 @@ fn run_case(case: &str, out: &Path) {
 /// and continues it with `--resume`.
 fn run_interrupted(out: &Path) {
     let config = fixtures().join("resumed.toml");
-    let child = Command::new(binary())
-        .args(["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while !out.join("checkpoint.bin").exists() {
-        assert!(start.elapsed() < Duration::from_secs(60), "no checkpoint appeared");
-        std::thread::sleep(Duration::from_millis(2));
-    }
-    std::thread::sleep(Duration::from_millis(150));
-    // SAFETY: sending a signal to our own child process.
-    unsafe { libc::kill(child.id() as i32, libc::SIGTERM) };
-    let stopped = child.wait_with_output().unwrap();
+    let args = ["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"];
+    let stopped = common::signal_after_checkpoint(&binary(), &args, out, libc::SIGTERM, Duration::from_millis(150));
     assert_eq!(stopped.status.code(), Some(1), "the run must be interrupted, not finish: make resumed.toml longer");
     common::ok(&granconv(&["run", "--resume", out.to_str().unwrap(), "--no-plots", "-q"]));
 }

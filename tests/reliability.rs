@@ -6,8 +6,8 @@ mod common;
 use common::*;
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Output;
+use std::time::Duration;
 
 /// A run long enough to be interrupted (~2 s), with a checkpoint every cycle.
 const RUN: [&str; 16] = [
@@ -41,21 +41,7 @@ fn straight_run(dir: &Path) {
 fn interrupted_run(dir: &Path, signal: i32, extra: Duration) -> Output {
     let mut args = vec!["run", "--out", dir.to_str().unwrap()];
     args.extend(RUN);
-    let child = Command::new(env!("CARGO_BIN_EXE_granconv"))
-        .args(&args)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while !dir.join("checkpoint.bin").exists() {
-        assert!(start.elapsed() < Duration::from_secs(60), "no checkpoint appeared");
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    std::thread::sleep(extra);
-    // SAFETY: sending a signal to our own child process.
-    unsafe { libc::kill(child.id() as i32, signal) };
-    child.wait_with_output().unwrap()
+    signal_after_checkpoint(Path::new(env!("CARGO_BIN_EXE_granconv")), &args, dir, signal, extra)
 }
 
 fn resume(dir: &Path) -> Output {

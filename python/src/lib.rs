@@ -7,7 +7,7 @@
 //! progress function and check for signals, so Ctrl-C stops a run the way
 //! SIGINT stops the command (a checkpoint, then KeyboardInterrupt).
 
-use granconv::engine::{Simulation as Engine, Stop};
+use granconv::engine::{DiskState, Simulation as Engine, Stop};
 use granconv::io::config::{Config, MeasureConfig};
 use granconv::observe::fields::FieldSampler;
 use granconv::run_folder::{Job, resumable_state, run_job};
@@ -126,13 +126,12 @@ fn sweep(
     no_plots: bool,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<()> {
-    let plan = Plan::from_toml(text, name, name, Path::new(base), &[]).map_err(|e| {
+    let sweep_err = |e: granconv::sweep::SweepError| {
         if e.is_bad_input() { PyValueError::new_err(e.to_string()) } else { PyRuntimeError::new_err(e.to_string()) }
-    })?;
+    };
+    let plan = Plan::from_toml(text, name, name, Path::new(base), &[]).map_err(sweep_err)?;
     let dir = PathBuf::from(out);
-    plan.write(&dir, text, force).map_err(|e| {
-        if e.is_bad_input() { PyValueError::new_err(e.to_string()) } else { PyRuntimeError::new_err(e.to_string()) }
-    })?;
+    plan.write(&dir, text, force).map_err(sweep_err)?;
     let interrupt = AtomicBool::new(false);
     let jobs = if jobs == 0 { default_jobs() } else { jobs };
     let outcome = py.detach(|| {
@@ -178,6 +177,13 @@ struct Simulation {
 const CHUNK_PER_DISK: u64 = 20;
 
 impl Simulation {
+    /// An N×2 array of two numbers of each disk's state at the current time.
+    fn per_disk<'py>(&self, py: Python<'py>, f: impl Fn(DiskState) -> [f64; 2]) -> Bound<'py, PyArray2<f64>> {
+        let t = self.engine.time();
+        let rows: Vec<Vec<f64>> = (0..self.engine.n()).map(|i| f(self.engine.state_at(i, t)).to_vec()).collect();
+        PyArray2::from_vec2(py, &rows).expect("rows of two")
+    }
+
     /// Advances to `stop` in chunks (each ends where `chunk` says), checking
     /// for Ctrl-C between chunks with the GIL released inside them.
     fn advance_in_chunks(&mut self, py: Python<'_>, stop_at: impl Fn(&Engine) -> Option<Stop>) -> PyResult<()> {
@@ -261,26 +267,12 @@ impl Simulation {
 
     /// N×2 positions at the current time.
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let t = self.engine.time();
-        let rows: Vec<Vec<f64>> = (0..self.engine.n())
-            .map(|i| {
-                let s = self.engine.state_at(i, t);
-                vec![s.x, s.y]
-            })
-            .collect();
-        PyArray2::from_vec2(py, &rows).expect("rows of two")
+        self.per_disk(py, |s| [s.x, s.y])
     }
 
     /// N×2 velocities at the current time.
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let t = self.engine.time();
-        let rows: Vec<Vec<f64>> = (0..self.engine.n())
-            .map(|i| {
-                let s = self.engine.state_at(i, t);
-                vec![s.vx, s.vy]
-            })
-            .collect();
-        PyArray2::from_vec2(py, &rows).expect("rows of two")
+        self.per_disk(py, |s| [s.vx, s.vy])
     }
 
     /// Each row's disk number in the initial state.

@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 pub fn granconv(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_granconv")).args(args).output().expect("binary runs")
@@ -46,3 +47,19 @@ measure.correlation_grid = [3, 3]
 [vary]
 "collisions.qn" = [0, 10]
 "#;
+
+/// Starts `binary` with `args` (a run writing into `dir`), waits for its
+/// first checkpoint plus `extra`, then sends it `signal` (libc's number)
+/// and returns what it printed.
+pub fn signal_after_checkpoint(binary: &Path, args: &[&str], dir: &Path, signal: i32, extra: Duration) -> Output {
+    let child = Command::new(binary).args(args).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let start = Instant::now();
+    while !dir.join("checkpoint.bin").exists() {
+        assert!(start.elapsed() < Duration::from_secs(60), "no checkpoint appeared");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    std::thread::sleep(extra);
+    // SAFETY: sending a signal to our own child process.
+    unsafe { libc::kill(child.id() as i32, signal) };
+    child.wait_with_output().unwrap()
+}
