@@ -150,7 +150,7 @@ fn an_existing_output_folder_is_never_overwritten_without_force() {
 }
 
 #[test]
-fn an_output_folder_that_cannot_be_created_is_an_io_failure() {
+fn an_output_folder_below_a_file_is_bad_input_with_a_message() {
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("a-file");
     std::fs::write(&file, "x").unwrap();
@@ -158,6 +158,58 @@ fn an_output_folder_that_cannot_be_created_is_an_io_failure() {
     let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q"];
     args.extend(SHORT);
     let r = granconv(&args);
-    assert_eq!(r.status.code(), Some(1), "{}", String::from_utf8_lossy(&r.stderr));
-    assert!(String::from_utf8_lossy(&r.stderr).contains("cannot create the output folder"));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("cannot create the output folder")
+            && stderr.contains("is a file, not a folder: choose another --out"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "one line: {stderr}");
+}
+
+#[test]
+fn the_start_up_line_spells_values_as_the_config_does() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    let mut args = vec!["run", "--out", out.to_str().unwrap(), "--no-plots", "--set", "walls.sides=\"periodic\""];
+    args.extend(SHORT);
+    let r = granconv(&args);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(0), "{stderr}");
+    let first = stderr.lines().next().unwrap();
+    assert!(first.contains("bottom thermal, top elastic, sides periodic"), "{first}");
+}
+
+#[test]
+fn json_and_yaml_configs_are_told_that_configs_are_toml() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, text, format) in [
+        ("c.json", "{\"collisions\": {\"qn\": 8}}", "JSON"),
+        ("c.yaml", "collisions:\n  qn: 8\n", "YAML"),
+        ("c.toml", "{\"collisions\": {\"qn\": 8}}\n", "JSON"),
+        ("d.toml", "collisions: 8\n", "YAML"),
+    ] {
+        let path = tmp.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        let r = granconv(&["run", path.to_str().unwrap(), "--out", tmp.path().join("o").to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{name}: {stderr}");
+        assert!(stderr.contains(&format!("looks like {format}, but configs are TOML")), "{name}: {stderr}");
+        assert!(!tmp.path().join("o").exists());
+    }
+}
+
+#[test]
+fn an_empty_config_file_says_it_runs_the_defaults() {
+    let tmp = tempfile::tempdir().unwrap();
+    let path = tmp.path().join("empty.toml");
+    std::fs::write(&path, "# nothing set yet\n").unwrap();
+    let out = tmp.path().join("o");
+    let mut args = vec!["run", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots"];
+    args.extend(SHORT);
+    let r = granconv(&args);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(0), "{stderr}");
+    assert!(stderr.starts_with(&format!("note: {} sets no key", path.display())), "{stderr}");
 }

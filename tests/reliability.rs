@@ -83,6 +83,7 @@ fn a_run_stopped_by_sigterm_resumes_to_bit_identical_results() {
     let r = resume(&stopped);
     assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
     same_files(&straight, &stopped);
+    assert!(!stopped.join("partial.json").exists(), "a finished run no longer says to resume it");
     // a finished run cannot be resumed again
     assert_eq!(resume(&stopped).status.code(), Some(2));
 }

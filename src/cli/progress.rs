@@ -12,6 +12,8 @@ pub struct Reporter {
     last_log: Instant,
     last_fraction: f64,
     quiet: bool,
+    /// Pair collisions done before this process started (a resumed run's).
+    collisions_before: u64,
 }
 
 impl Reporter {
@@ -27,13 +29,25 @@ impl Reporter {
             bar
         });
         let now = Instant::now();
-        Reporter { bar, start: now, last_log: now, last_fraction: 0.0, quiet }
+        Reporter { bar, start: now, last_log: now, last_fraction: 0.0, quiet, collisions_before: 0 }
+    }
+
+    /// The run continues from a checkpoint holding this many pair collisions.
+    pub fn resumed_from(mut self, pair_collisions: u64) -> Self {
+        self.collisions_before = pair_collisions;
+        self
+    }
+
+    /// Pair collisions per second of this process: a resumed run's earlier
+    /// collisions do not count.
+    fn rate(&self, pair_collisions: u64, elapsed: f64) -> f64 {
+        pair_collisions.saturating_sub(self.collisions_before) as f64 / elapsed
     }
 
     pub fn update(&mut self, p: Progress) {
         let fraction = p.cycles_done / p.cycles_total.max(1e-12);
         let elapsed = self.start.elapsed().as_secs_f64().max(1e-9);
-        let rate = p.pair_collisions as f64 / elapsed;
+        let rate = self.rate(p.pair_collisions, elapsed);
         let phase = match p.phase {
             Phase::Warmup => "warm-up",
             Phase::Measure => "measuring",
@@ -63,5 +77,17 @@ impl Reporter {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_resumed_run_reports_the_speed_of_this_process_only() {
+        let r = Reporter::new("run", true).resumed_from(8_000_000);
+        assert_eq!(r.rate(8_000_000 + 500_000, 0.5), 1e6);
+        assert_eq!(Reporter::new("run", true).rate(500_000, 0.5), 1e6);
     }
 }

@@ -96,6 +96,15 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
         }
         (None, None) => {
             let config = Config::load(args.config.as_deref(), &args.set)?;
+            if let Some(path) = &args.config
+                && !args.quiet
+                && std::fs::read_to_string(path).is_ok_and(|t| Config::sets_no_key(&t))
+            {
+                eprintln!(
+                    "note: {} sets no key: every value not set with --set is the built-in default",
+                    path.display()
+                );
+            }
             let out = args.out.clone().unwrap_or_else(|| next_run_dir(&default_runs_dir()));
             Job { config, out, resume: None, force: args.force, no_plots: args.no_plots }
         }
@@ -104,9 +113,11 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     let (_, qn) = config.dissipation();
     if !args.quiet {
         eprintln!(
-            "granconv {}: N = {}, qN = {qn}, sides {:?}, {} + {} cycles of {} collisions per particle; {} {}",
+            "granconv {}: N = {}, qN = {qn}, bottom {}, top {}, sides {}, {} + {} cycles of {} collisions per particle; {} {}",
             env!("CARGO_PKG_VERSION"),
             config.system.n,
+            config.walls.bottom,
+            config.walls.top,
             config.walls.sides,
             config.run.warmup_cycles,
             config.run.cycles,
@@ -117,7 +128,8 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     }
     let out = job.out.clone();
     let interrupt = interrupt_flag()?;
-    let mut reporter = Reporter::new("run", args.quiet);
+    let before = job.resume.as_ref().map_or(0, |s| s.engine.counters().pair_collisions);
+    let mut reporter = Reporter::new("run", args.quiet).resumed_from(before);
     let outcome = run_job(job, &interrupt, &mut |p| reporter.update(p));
     reporter.finish();
     let summary = outcome?;

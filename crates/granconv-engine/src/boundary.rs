@@ -83,6 +83,25 @@ pub enum SideWalls {
     Periodic,
 }
 
+/// The names the config uses (`thermal`, `elastic`, `periodic`).
+impl std::fmt::Display for HorizontalWall {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            HorizontalWall::Thermal => "thermal",
+            HorizontalWall::Elastic => "elastic",
+        })
+    }
+}
+
+impl std::fmt::Display for SideWalls {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SideWalls::Elastic => "elastic",
+            SideWalls::Periodic => "periodic",
+        })
+    }
+}
+
 /// Which wall a disk hit (what observers are told).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Wall {
@@ -107,6 +126,17 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand::rngs::Xoshiro256PlusPlus;
+
+    #[test]
+    fn wall_names_are_spelled_as_the_config_spells_them() {
+        for w in [HorizontalWall::Thermal, HorizontalWall::Elastic] {
+            let toml = serde_json::to_string(&w).unwrap();
+            assert_eq!(toml, format!("\"{w}\""));
+        }
+        for w in [SideWalls::Elastic, SideWalls::Periodic] {
+            assert_eq!(serde_json::to_string(&w).unwrap(), format!("\"{w}\""));
+        }
+    }
 
     #[test]
     fn thermal_speeds_have_the_flux_weighted_moments() {

@@ -157,6 +157,7 @@ impl SnapshotSink for DumpFile {
 /// chunk with a checkpoint and [`Error::Interrupted`].
 pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progress)) -> Result<Summary, Error> {
     let Job { config, out, resume, force, no_plots } = job;
+    let resumed = resume.is_some();
     let mut dir = OutputDir::open(&out, force || resume.is_some())?;
     if resume.is_none() {
         dir.write(CONFIG, config.to_toml().as_bytes())?;
@@ -220,6 +221,10 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
     let json = serde_json::to_string_pretty(&result.summary).map_err(|e| Error::Failure(e.to_string()))?;
     dir.write(SUMMARY, json.as_bytes())?;
     dir.keep();
+    if resumed {
+        // the run is finished: nothing tells the user to resume it any more
+        let _ = std::fs::remove_file(out.join(PARTIAL));
+    }
     Ok(result.summary)
 }
 

@@ -249,9 +249,24 @@ impl Config {
                     key: String::new(),
                     message: format!("cannot read the config file: {e}"),
                 })?;
+                if let Some(format) = not_toml(p, &text) {
+                    return Err(ConfigError {
+                        origin: name,
+                        key: String::new(),
+                        message: format!(
+                            "this looks like {format}, but configs are TOML (`[collisions]` then `qn = 8`; `granconv run --help`, README \"The config\")"
+                        ),
+                    });
+                }
                 Config::from_toml(&text, &name, overrides)
             }
         }
+    }
+
+    /// Whether a config file's text sets no key at all (empty, or only
+    /// comments): the run is then the built-in default.
+    pub fn sets_no_key(text: &str) -> bool {
+        toml::from_str::<toml::Table>(text).is_ok_and(|t| t.is_empty())
     }
 
     /// The config as TOML, with every key written out.
@@ -431,6 +446,23 @@ impl Config {
             );
         }
         Ok(())
+    }
+}
+
+/// "JSON" or "YAML" when a config file is evidently one of those.
+fn not_toml(path: &Path, text: &str) -> Option<&'static str> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("json") => return Some("JSON"),
+        Some("yaml" | "yml") => return Some("YAML"),
+        _ => {}
+    }
+    let first = text.lines().map(str::trim).find(|l| !l.is_empty() && !l.starts_with('#'))?;
+    if first.starts_with('{') {
+        Some("JSON")
+    } else if first == "---" || (first.contains(": ") && !first.contains('=') && !first.starts_with('[')) {
+        Some("YAML")
+    } else {
+        None
     }
 }
 

@@ -11,6 +11,8 @@ pub enum OutputError {
     NotEmpty(PathBuf),
     #[error("{0} exists and is not a folder: choose another --out")]
     NotAFolder(PathBuf),
+    #[error("cannot create the output folder {path}: {file} is a file, not a folder: choose another --out")]
+    ThroughAFile { path: PathBuf, file: PathBuf },
     #[error("cannot create the output folder {path}: {source}")]
     Create { path: PathBuf, source: std::io::Error },
     #[error("cannot write {path}: {source}")]
@@ -21,7 +23,7 @@ impl OutputError {
     /// Whether the problem is the user's choice of folder (exit 2) rather
     /// than a failing disk (exit 1).
     pub fn is_bad_input(&self) -> bool {
-        matches!(self, OutputError::NotEmpty(_) | OutputError::NotAFolder(_))
+        matches!(self, OutputError::NotEmpty(_) | OutputError::NotAFolder(_) | OutputError::ThroughAFile { .. })
     }
 }
 
@@ -93,6 +95,9 @@ pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), OutputError> {
         if !empty && !force {
             return Err(OutputError::NotEmpty(dir.to_path_buf()));
         }
+    }
+    if let Some(file) = dir.ancestors().skip(1).find(|a| a.is_file()) {
+        return Err(OutputError::ThroughAFile { path: dir.to_path_buf(), file: file.to_path_buf() });
     }
     std::fs::create_dir_all(dir).map_err(|source| OutputError::Create { path: dir.to_path_buf(), source })?;
     // a folder we cannot write into fails now, not after hours of simulation
