@@ -25,6 +25,7 @@ pub struct Config {
 #[serde(deny_unknown_fields, default)]
 pub struct SystemConfig {
     /// Number of disks.
+    #[serde(deserialize_with = "integer::signed")]
     pub n: i64,
     /// N π σ² / (4 W L).
     pub area_fraction: f64,
@@ -90,15 +91,19 @@ pub const DEFAULT_QN: f64 = 20.0;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RunConfig {
+    #[serde(deserialize_with = "integer::unsigned")]
     pub seed: u64,
     /// Collisions per particle in one cycle (c = 2 · pair collisions / N).
     pub cycle: f64,
     /// Cycles run before measuring, to reach the steady state.
+    #[serde(deserialize_with = "integer::unsigned")]
     pub warmup_cycles: u64,
     /// Cycles measured.
+    #[serde(deserialize_with = "integer::unsigned")]
     pub cycles: u64,
     /// Write a checkpoint every this many cycles (warm-up included); 0: only
     /// at the end and when interrupted.
+    #[serde(deserialize_with = "integer::unsigned")]
     pub checkpoint_every: u64,
 }
 
@@ -112,10 +117,13 @@ impl Default for RunConfig {
 #[serde(deny_unknown_fields, default)]
 pub struct MeasureConfig {
     /// Cells [nx, ny] of the main grid: fields, profiles and Δ.
+    #[serde(deserialize_with = "integer::pair")]
     pub grid: [i64; 2],
     /// Cells of the coarse grid on which the circulation Φ is measured.
+    #[serde(deserialize_with = "integer::pair")]
     pub circulation_grid: [i64; 2],
     /// Cells of the grid on which the velocity correlation C_tot is measured.
+    #[serde(deserialize_with = "integer::pair")]
     pub correlation_grid: [i64; 2],
     /// Time between samples of the fields (uniform in time, never at events).
     /// The default, 0.5, is about half the mean free time of the paper's gas
@@ -123,8 +131,10 @@ pub struct MeasureConfig {
     pub sample_interval: f64,
     /// Cycles in one averaging window (the paper: one cycle of 250
     /// collisions per particle); run.cycles must be a multiple of it.
+    #[serde(deserialize_with = "integer::signed")]
     pub window_cycles: i64,
     /// Write a particle snapshot every this many measured cycles (0: none).
+    #[serde(deserialize_with = "integer::signed")]
     pub snapshot_every: i64,
 }
 
@@ -449,6 +459,71 @@ impl Config {
     }
 }
 
+/// Integer keys that also take integral floats (`n = 1e5`, `cycles = 40.0`),
+/// with messages in the user's words ("a non-negative integer").
+mod integer {
+    use serde::de::{self, Deserializer, Visitor};
+    use std::fmt;
+
+    struct Integer {
+        unsigned: bool,
+    }
+
+    /// Integral floats up to 2⁵³ are integers exactly.
+    const EXACT: f64 = 9_007_199_254_740_992.0;
+
+    impl<'de> Visitor<'de> for Integer {
+        type Value = i128;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str(if self.unsigned { "a non-negative integer" } else { "an integer" })
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<i128, E> {
+            if self.unsigned && v < 0 {
+                return Err(E::custom(format!("expected a non-negative integer, got {v}")));
+            }
+            Ok(v as i128)
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<i128, E> {
+            Ok(v as i128)
+        }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<i128, E> {
+            if v.fract() == 0.0 && v.abs() <= EXACT {
+                return self.visit_i64(v as i64);
+            }
+            Err(E::custom(format!(
+                "expected {}, got {v}",
+                if self.unsigned { "a non-negative integer" } else { "an integer" }
+            )))
+        }
+    }
+
+    fn value<'de, D: Deserializer<'de>>(d: D, unsigned: bool) -> Result<i128, D::Error> {
+        d.deserialize_any(Integer { unsigned })
+    }
+
+    pub fn signed<'de, D: Deserializer<'de>>(d: D) -> Result<i64, D::Error> {
+        let v = value(d, false)?;
+        i64::try_from(v).map_err(|_| de::Error::custom(format!("{v} is too large")))
+    }
+
+    pub fn unsigned<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        let v = value(d, true)?;
+        u64::try_from(v).map_err(|_| de::Error::custom(format!("{v} is too large")))
+    }
+
+    struct Wrapped(i64);
+    impl<'de> serde::Deserialize<'de> for Wrapped {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            signed(d).map(Wrapped)
+        }
+    }
+
+    pub fn pair<'de, D: Deserializer<'de>>(d: D) -> Result<[i64; 2], D::Error> {
+        let [a, b]: [Wrapped; 2] = serde::Deserialize::deserialize(d)?;
+        Ok([a.0, b.0])
+    }
+}
+
 /// "JSON" or "YAML" when a config file is evidently one of those.
 fn not_toml(path: &Path, text: &str) -> Option<&'static str> {
     match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
@@ -545,6 +620,20 @@ fn apply_override(table: &mut toml::Table, spec: &str) -> Result<(), ConfigError
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integer_keys_take_integral_floats_and_say_integer_otherwise() {
+        let c = Config::from_toml("[system]\nn = 1e4\n[run]\ncycles = 40.0\nseed = 7.0\n", "t", &[]).unwrap();
+        assert_eq!((c.system.n, c.run.cycles, c.run.seed), (10_000, 40, 7));
+        let c = Config::from_toml("", "t", &["system.n=2.3e3".into(), "measure.grid=[10.0, 5]".into()]).unwrap();
+        assert_eq!((c.system.n, c.measure.grid), (2300, [10, 5]));
+        let e = Config::from_toml("[system]\nn = 1.5\n", "t", &[]).unwrap_err().to_string();
+        assert!(e.contains("`system.n`") && e.contains("expected an integer, got 1.5"), "{e}");
+        let e = Config::from_toml("", "t", &["run.seed=-1".into()]).unwrap_err().to_string();
+        assert!(e.contains("`run.seed`") && e.contains("expected a non-negative integer, got -1"), "{e}");
+        let e = Config::from_toml("[run]\nwarmup_cycles = 2.5\n", "t", &[]).unwrap_err().to_string();
+        assert!(e.contains("a non-negative integer") && !e.contains("u64"), "{e}");
+    }
 
     #[test]
     fn default_is_the_papers_case() {
