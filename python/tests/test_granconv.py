@@ -130,6 +130,9 @@ def test_the_gil_is_released_while_a_run_is_in_flight(tmp_path):
 
 
 def test_ctrl_c_leaves_a_checkpoint_that_the_cli_resumes(tmp_path):
+    # Python's own Ctrl-C handler, also where SIGINT was ignored when the
+    # interpreter started (a background job of a non-interactive shell)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     cfg = granconv.Config(SMALL).set("system.n", 1000).set("run.cycles", 60).set("run.checkpoint_every", 1)
     out = tmp_path / "r"
 
@@ -140,8 +143,11 @@ def test_ctrl_c_leaves_a_checkpoint_that_the_cli_resumes(tmp_path):
         os.kill(os.getpid(), signal.SIGINT)
 
     threading.Thread(target=interrupt_later, daemon=True).start()
-    with pytest.raises(KeyboardInterrupt, match="--resume"):
-        granconv.run(cfg, out, progress=False, plots=False)
+    try:
+        with pytest.raises(KeyboardInterrupt, match="--resume"):
+            granconv.run(cfg, out, progress=False, plots=False)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert (out / "checkpoint.bin").exists() and not (out / "summary.json").exists()
     r = cli("run", "--resume", out, "-q", "--no-plots")
     assert r.returncode == 0, r.stderr
