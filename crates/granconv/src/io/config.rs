@@ -222,7 +222,7 @@ impl Config {
                 e.origin = locate(text, name, &e.key);
                 e
             })?;
-            return Ok(config);
+            return Ok(config.with_every_key());
         }
         let mut table: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, name, e))?;
         for o in overrides {
@@ -245,7 +245,17 @@ impl Config {
             };
             e
         })?;
-        Ok(overridden)
+        Ok(overridden.with_every_key())
+    }
+
+    /// The config with the keys that have implicit defaults written out
+    /// (qN = 20 when neither q nor qN is given), so that config.toml and the
+    /// config in summary.json name every value the run used.
+    fn with_every_key(mut self) -> Config {
+        if self.collisions.q.is_none() && self.collisions.qn.is_none() {
+            self.collisions.qn = Some(DEFAULT_QN);
+        }
+        self
     }
 
     /// Reads a config file, or the built-in default when `path` is None.
@@ -613,13 +623,34 @@ fn apply_override(table: &mut toml::Table, spec: &str) -> Result<(), ConfigError
             _ => return Err(err(format!("`{part}` is a value, not a section"))),
         };
     }
-    current.insert(parts[parts.len() - 1].to_string(), value);
+    let last = parts[parts.len() - 1];
+    // q and qN are two spellings of one value: setting one replaces the other
+    if parts.len() == 2 && parts[0] == "collisions" {
+        match last {
+            "q" => current.remove("qn"),
+            "qn" => current.remove("q"),
+            _ => None,
+        };
+    }
+    current.insert(last.to_string(), value);
     Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_key_is_written_and_q_replaces_qn() {
+        let c = Config::from_toml("", "t", &[]).unwrap();
+        assert!(c.to_toml().contains("qn = 20.0"), "{}", c.to_toml());
+        let d = Config::from_toml(&c.to_toml(), "t", &["collisions.q=0.01".into()]).unwrap();
+        assert_eq!((d.collisions.q, d.collisions.qn), (Some(0.01), None));
+        assert_eq!(d.dissipation(), (0.01, 23.0));
+        let e = Config::from_toml(&d.to_toml(), "t", &["collisions.qn=8".into()]).unwrap();
+        assert_eq!((e.collisions.q, e.collisions.qn), (None, Some(8.0)));
+        assert!(Config::from_toml("[collisions]\nq = 0.01\nqn = 8\n", "t", &[]).is_err());
+    }
 
     #[test]
     fn integer_keys_take_integral_floats_and_say_integer_otherwise() {
