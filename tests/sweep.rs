@@ -239,9 +239,11 @@ fn a_manifest_line_run_by_hand_equals_granconv_run_with_its_config() {
 #[test]
 fn bad_sweeps_exit_2_naming_the_problem() {
     let tmp = tempfile::tempdir().unwrap();
-    let cases: [(&str, &str); 6] = [
+    let cases: [(&str, &str); 8] = [
         ("[vary]\n\"collisions.qn\" = 5\n", "expected a non-empty list"),
         ("[vary]\n\"system.nn\" = [1, 2]\n", "system.nn"),
+        ("[vary]\n\"collisions.qm\" = [0, 1]\n", "[vary] \"collisions.qm\": `collisions.qm`: unknown field `qm`"),
+        ("[set]\n\"system.n\" = 2.5\n", "[set] \"system.n\": `system.n`: expected an integer, got 2.5"),
         ("seeds = 2\n[vary]\n\"run.seed\" = [1]\n", "not both"),
         ("[vary]\n\"system.n\" = [-5]\n", "system.n"),
         ("colour = 3\n", "colour"),
@@ -255,6 +257,7 @@ fn bad_sweeps_exit_2_naming_the_problem() {
         assert_eq!(r.status.code(), Some(2), "{text}");
         let err = String::from_utf8_lossy(&r.stderr);
         assert!(err.contains(message), "{text}: {err}");
+        assert!(!err.contains("--set"), "names no flag the user did not type: {err}");
         assert!(!out.exists(), "nothing written for a bad sweep");
     }
     let r = granconv(&["sweep", "--preset", "paper-moon"]);

@@ -235,8 +235,23 @@ impl Plan {
             let mut sets: Vec<String> = fixed.iter().map(|(k, v)| override_of(k, v)).collect();
             sets.extend(overrides.iter().cloned());
             sets.extend(values.iter().map(|(k, v)| override_of(k, v)));
-            let config = Config::from_toml(&base_text, &base_name, &sets)
-                .map_err(|source| SweepError::Config { run: name.clone(), source })?;
+            let config = Config::from_toml(&base_text, &base_name, &sets).map_err(|mut source| {
+                // name the sweep file's table and key, not a flag the user never typed
+                let is = |list: &[(String, toml::Value)]| list.iter().any(|(k, _)| *k == source.key);
+                let table = if is(&values) {
+                    Some("vary")
+                } else if is(&fixed) {
+                    Some("set")
+                } else {
+                    None
+                };
+                if let Some(table) = table
+                    && source.origin.starts_with("--set")
+                {
+                    source.origin = format!("{origin}, [{table}] \"{}\"", source.key);
+                }
+                SweepError::Config { run: name.clone(), source }
+            })?;
             runs.push(PlannedRun { index, name, values, config });
         }
         Ok(Plan {
