@@ -213,3 +213,32 @@ fn an_empty_config_file_says_it_runs_the_defaults() {
     assert_eq!(r.status.code(), Some(0), "{stderr}");
     assert!(stderr.starts_with(&format!("note: {} sets no key", path.display())), "{stderr}");
 }
+
+#[test]
+fn a_run_of_tiny_cycles_is_not_taken_for_a_collapse() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    let args = [
+        "run",
+        "--out",
+        out.to_str().unwrap(),
+        "-q",
+        "--no-plots",
+        "--set",
+        "system.n=100",
+        "--set",
+        "run.cycle=1",
+        "--set",
+        "run.warmup_cycles=0",
+        "--set",
+        "run.cycles=2",
+        "--set",
+        "measure.grid=[4, 4]",
+        "--set",
+        "measure.circulation_grid=[4, 4]",
+        "--set",
+        "measure.correlation_grid=[2, 2]",
+    ];
+    let r = granconv(&args);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+}

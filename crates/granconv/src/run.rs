@@ -348,15 +348,18 @@ pub fn execute_observed<O: Observer>(
             }
             let next = (at + chunk).min(until);
             let t0 = sim.time();
+            let collisions_before = sim.counters().pair_collisions;
             match sampler.as_mut() {
                 None => sim.run(stop_at(config, next), &mut ())?,
                 Some(o) => sim.run(stop_at(config, next), &mut (o, &mut *observer))?,
             }
-            // the inelastic-collapse guard
+            // the inelastic-collapse guard (a chunk of tiny cycles may need no
+            // new collision at all, and take no time: nothing to judge then)
             let elapsed = sim.time() - t0;
             let rate = if elapsed > 0.0 { (next - at) / elapsed } else { f64::INFINITY };
             if let Some(r0) = reference_rate
                 && pairs
+                && sim.counters().pair_collisions > collisions_before
                 && rate > COLLAPSE_FACTOR * r0
             {
                 return Err(JobError::Collapse { time: sim.time(), rate, reference: r0, cycle: at / cycle });
