@@ -3,7 +3,7 @@
 //! each (tests/fixtures/configs/bad/NAME.toml and NAME.expected).
 
 mod common;
-use common::granconv;
+use common::{granconv, ok};
 
 use std::path::{Path, PathBuf};
 
@@ -241,4 +241,25 @@ fn a_run_of_tiny_cycles_is_not_taken_for_a_collapse() {
     ];
     let r = granconv(&args);
     assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+}
+
+#[test]
+fn granconv_config_prints_the_readme_block_and_a_runs_config() {
+    let r = granconv(&["config"]);
+    assert_eq!(r.status.code(), Some(0));
+    let block = String::from_utf8(r.stdout).unwrap();
+    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    assert!(readme.contains(&format!("```toml\n{block}```")), "README's config block differs from `granconv config`");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r");
+    let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q", "--no-plots"];
+    args.extend(SHORT);
+    ok(&granconv(&args));
+    let r = granconv(&["config", out.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(0));
+    let shown = String::from_utf8(r.stdout).unwrap();
+    assert!(shown.contains("n = 300") && shown.contains("cycles = 2 ") && shown.contains("qn = 20.0"), "{shown}");
+    let r = granconv(&["config", tmp.path().to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("is not a run folder"));
 }

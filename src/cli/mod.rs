@@ -4,6 +4,7 @@
 
 mod bench;
 mod collect_cmd;
+mod config_cmd;
 mod plot_cmd;
 mod progress;
 mod run_cmd;
@@ -41,6 +42,8 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// Tables, onset fits, figures and report of a sweep folder.
     Collect(collect_cmd::CollectArgs),
+    /// Print the full config with a comment on every key (the default, a run's, or a file's).
+    Config(config_cmd::ConfigArgs),
 }
 
 /// A failure, sorted by whose it is.
@@ -97,6 +100,7 @@ pub fn main() -> i32 {
         Command::Soak(args) => soak::run(args),
         Command::Sweep(args) => sweep_cmd::run(args),
         Command::Collect(args) => collect_cmd::run(args),
+        Command::Config(args) => config_cmd::run(args),
     };
     match result {
         Ok(()) => 0,

@@ -283,6 +283,26 @@ impl Config {
         }
     }
 
+    /// The config as TOML with a comment on every key (`granconv config`).
+    pub fn commented_toml(&self) -> String {
+        let mut out = String::new();
+        let mut section = "";
+        for line in self.to_toml().lines() {
+            if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+                section = name;
+            }
+            let key = line.split_once(" = ").map(|(k, _)| format!("{section}.{}", k.trim()));
+            match key.and_then(|k| KEY_DOCS.iter().find(|(d, _)| *d == k)) {
+                Some((_, doc)) => out.push_str(&format!("{line:<28} # {doc}\n")),
+                None => {
+                    out.push_str(line);
+                    out.push('\n');
+                }
+            }
+        }
+        out
+    }
+
     /// Whether a config file's text sets no key at all (empty, or only
     /// comments): the run is then the built-in default.
     pub fn sets_no_key(text: &str) -> bool {
@@ -469,6 +489,35 @@ impl Config {
     }
 }
 
+/// One comment per key: what `granconv config` prints beside each value
+/// (and the README's config block, which a test keeps equal to it).
+pub const KEY_DOCS: &[(&str, &str)] = &[
+    ("system.n", "number of disks"),
+    ("system.area_fraction", "N π σ² / (4 W L)"),
+    ("system.aspect_ratio", "W / L"),
+    ("system.froude", "Fr = m g L / T_base; 0 = no gravity"),
+    ("walls.bottom", "thermal | elastic"),
+    ("walls.top", "elastic | thermal"),
+    ("walls.sides", "elastic | periodic"),
+    ("walls.temperature", "of the thermal walls and the initial Maxwellian"),
+    ("collisions.qn", "q·N; or q = 0.0087 (give one of the two); r = 1 - 2q"),
+    ("collisions.q", "q; or qn = q·N (give one of the two); r = 1 - 2q"),
+    ("collisions.pairs", "false: ideal gas, disks do not collide"),
+    ("collisions.tc", "TC model time (0: off)"),
+    ("run.seed", "random seed: same config and seed, same results bit for bit"),
+    ("run.cycle", "collisions per particle in one cycle (c = 2·pairs/N)"),
+    ("run.warmup_cycles", "cycles before measuring"),
+    ("run.cycles", "cycles measured"),
+    ("run.checkpoint_every", "cycles between checkpoints (0: only at the end)"),
+    ("measure.grid", "[nx, ny] cells of the fields, profiles and Δ"),
+    ("measure.circulation_grid", "cells of the field Φ is measured on"),
+    ("measure.correlation_grid", "cells of the field C_tot is measured on"),
+    ("measure.sample_interval", "time between samples (≈ half a mean free time at T = 1)"),
+    ("measure.window_cycles", "cycles per averaging window; run.cycles must be a multiple"),
+    ("measure.snapshot_every", "cycles between particle snapshots; 0 = none"),
+    ("engine.shell", "half-side of the neighbour shells in σ: speed only"),
+];
+
 /// Integer keys that also take integral floats (`n = 1e5`, `cycles = 40.0`),
 /// with messages in the user's words ("a non-negative integer").
 mod integer {
@@ -639,6 +688,18 @@ fn apply_override(table: &mut toml::Table, spec: &str) -> Result<(), ConfigError
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_key_has_a_comment_and_the_commented_config_reads_back() {
+        let c = Config::default().with_every_key();
+        let text = c.commented_toml();
+        for line in text.lines().filter(|l| l.contains(" = ")) {
+            assert!(line.contains(" # "), "no comment: {line}");
+        }
+        assert_eq!(Config::from_toml(&text, "t", &[]).unwrap(), c);
+        let q = Config::from_toml("[collisions]\nq = 0.01\n", "t", &[]).unwrap().commented_toml();
+        assert!(q.contains("# q; or qn"), "{q}");
+    }
 
     #[test]
     fn every_key_is_written_and_q_replaces_qn() {
