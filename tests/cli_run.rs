@@ -263,3 +263,26 @@ fn granconv_config_prints_the_readme_block_and_a_runs_config() {
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("is not a run folder"));
 }
+
+#[test]
+fn a_run_too_large_for_the_memory_limit_is_refused_and_leaves_nothing() {
+    use std::os::unix::process::CommandExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("big");
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_granconv"));
+    cmd.args(["run", "--set", "system.n=60000000", "--out", out.to_str().unwrap(), "-q"]);
+    // SAFETY: setrlimit in the child before exec touches no shared state.
+    unsafe {
+        cmd.pre_exec(|| {
+            let limit = libc::rlimit { rlim_cur: 3_000_000_000, rlim_max: 3_000_000_000 };
+            if libc::setrlimit(libc::RLIMIT_AS, &limit) == 0 { Ok(()) } else { Err(std::io::Error::last_os_error()) }
+        });
+    }
+    let r = cmd.output().unwrap();
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("`system.n` = 60000000 needs about 44.7"), "{stderr}");
+    assert!(stderr.contains("ulimit -v") || stderr.contains("available memory"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(!out.exists(), "nothing left behind");
+}

@@ -209,6 +209,8 @@ fn a_manifest_line_run_by_hand_equals_granconv_run_with_its_config() {
     assert!(check.status.success(), "{}", String::from_utf8_lossy(&check.stderr));
     let text = std::fs::read_to_string(&script).unwrap();
     assert!(text.contains("#SBATCH --array=0-3%3"), "{text}");
+    // the tiny runs ask for the floor of 256 MiB
+    assert!(text.contains("#SBATCH --mem=256M\n"), "{text}");
     assert!(text.contains("run --manifest") && text.contains("--index \"$SLURM_ARRAY_TASK_ID\""), "{text}");
     assert!(text.contains(env!("CARGO_BIN_EXE_granconv")));
     // line 2 by hand, and the same config through granconv run

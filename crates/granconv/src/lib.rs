@@ -38,6 +38,7 @@
 pub mod analysis;
 pub mod error;
 pub mod io;
+pub mod memory;
 pub mod observe;
 pub mod plot;
 pub mod run;

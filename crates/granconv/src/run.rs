@@ -44,6 +44,9 @@ pub enum JobError {
     BadCheckpoint(String),
     #[error("interrupted")]
     Interrupted,
+    /// The run does not fit in the memory this process can have.
+    #[error("{0}")]
+    Memory(String),
     #[error(
         "inelastic collapse at t = {time:.6} (cycle {cycle:.2}): {rate:.3e} collisions per particle per unit time, over {COLLAPSE_FACTOR} times the initial Enskog rate {reference:.4}; set collisions.tc (e.g. --set collisions.tc=1e-4) to use the TC model, or lower collisions.qn"
     )]
@@ -295,6 +298,7 @@ pub fn execute_observed<O: Observer>(
     mut hooks: Hooks,
     observer: &mut O,
 ) -> Result<RunResult, JobError> {
+    crate::memory::check(config).map_err(|e| JobError::Memory(e.to_string()))?;
     let Resolved { params, q, qn } = config.resolve();
     let wall_start = Instant::now();
     let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match resume {

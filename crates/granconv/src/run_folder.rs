@@ -158,6 +158,8 @@ impl SnapshotSink for DumpFile {
 pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progress)) -> Result<Summary, Error> {
     let Job { config, out, resume, force, no_plots } = job;
     let resumed = resume.is_some();
+    // refused before anything is allocated or written
+    crate::memory::check(&config)?;
     let mut dir = OutputDir::open(&out, force || resume.is_some())?;
     if resume.is_none() {
         dir.write(CONFIG, config.to_toml().as_bytes())?;

@@ -390,6 +390,15 @@ mod tests {
     }
 
     #[test]
+    fn slurm_asks_for_the_largest_runs_memory_with_a_margin() {
+        let p = plan("[vary]\n\"system.n\" = [1000, 1000000]\n");
+        let mb = slurm::memory_request_mb(&p);
+        let largest = crate::memory::estimate(&p.runs[1].config);
+        assert!(mb * (1 << 20) >= largest * 5 / 4 && mb * (1 << 20) < largest * 5 / 4 + (1 << 20), "{mb}");
+        assert!(mb > 900, "a million disks need most of a GiB: {mb}");
+    }
+
+    #[test]
     fn the_cartesian_product_runs_the_last_key_fastest() {
         let p = plan(
             "[vary]\n\"collisions.qn\" = [2, 4.5]\nwalls.sides = [\"elastic\", \"periodic\"]\n\"run.seed\" = [7, 8, 9]\n",

@@ -38,6 +38,14 @@ fn quote(p: &Path) -> String {
 }
 
 /// The sbatch script for the sweep in `dir` (absolute).
+/// The memory one task asks for: the largest run's estimate
+/// ([`crate::memory::estimate`]) with a quarter more for the allocator and
+/// the pictures, in MiB, at least 256.
+pub fn memory_request_mb(plan: &Plan) -> u64 {
+    let largest = plan.runs.iter().map(|r| crate::memory::estimate(&r.config)).max().unwrap_or(0);
+    (largest * 5 / 4).div_ceil(1 << 20).max(256)
+}
+
 pub fn script(plan: &Plan, dir: &Path, options: &SlurmOptions) -> String {
     let last = plan.runs.len().saturating_sub(1);
     let mut s = String::from("#!/usr/bin/env bash\n");
@@ -55,6 +63,7 @@ pub fn script(plan: &Plan, dir: &Path, options: &SlurmOptions) -> String {
     s.push_str(&format!("#SBATCH --array=0-{last}%{}\n", options.max_parallel.max(1)));
     s.push_str("#SBATCH --ntasks=1\n#SBATCH --cpus-per-task=1\n");
     s.push_str(&format!("#SBATCH --time={}\n", options.time_limit));
+    s.push_str(&format!("#SBATCH --mem={}M\n", memory_request_mb(plan)));
     s.push_str(&format!("#SBATCH --output={}/logs/%A_%a.log\n", dir.display()));
     // SIGTERM a while before the limit: the run writes its checkpoint, and a
     // resubmission continues it
