@@ -47,7 +47,7 @@ pub fn available() -> Option<(u64, &'static str)> {
     if unsafe { libc::getrlimit(libc::RLIMIT_AS, &mut limit) } == 0 && limit.rlim_cur != libc::RLIM_INFINITY {
         let status = std::fs::read_to_string("/proc/self/status").ok();
         let mapped = status.as_deref().and_then(|t| kib_field(t, "VmSize:")).unwrap_or(0);
-        consider(Some((limit.rlim_cur as u64).saturating_sub(mapped)), "the address-space limit (ulimit -v)");
+        consider(Some(limit.rlim_cur.saturating_sub(mapped)), "the address-space limit (ulimit -v)");
     }
     let cgroup = |name: &str| std::fs::read_to_string(format!("/sys/fs/cgroup/{name}")).ok();
     if let Some(max) = cgroup("memory.max").and_then(|t| t.trim().parse::<u64>().ok()) {
