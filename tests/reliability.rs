@@ -240,3 +240,49 @@ fn hostile_values_and_places_give_clear_errors() {
     assert_eq!(r.status.code(), Some(1), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(String::from_utf8_lossy(&r.stderr).contains("cannot create the output folder"));
 }
+
+#[test]
+fn a_finished_run_extended_equals_the_longer_run_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (long, short) = (tmp.path().join("long"), tmp.path().join("short"));
+    let base = [
+        "--set",
+        "system.n=500",
+        "--set",
+        "run.cycle=50",
+        "--set",
+        "run.warmup_cycles=2",
+        "--set",
+        "run.checkpoint_every=0",
+        "--set",
+        "measure.snapshot_every=3",
+        "--set",
+        "measure.window_cycles=2",
+        "--set",
+        "measure.grid=[8, 8]",
+        "-q",
+        "--no-plots",
+    ];
+    let run = |dir: &Path, cycles: &str| {
+        let set = format!("run.cycles={cycles}");
+        let mut args = vec!["run", "--out", dir.to_str().unwrap(), "--set", &set];
+        args.extend(base);
+        let r = granconv(&args);
+        assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    };
+    run(&long, "10");
+    run(&short, "4");
+    let r = granconv(&["run", "--resume", short.to_str().unwrap(), "--cycles", "10", "-q", "--no-plots"]);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    same_files(&long, &short);
+    let config = |d: &Path| std::fs::read_to_string(d.join("config.toml")).unwrap();
+    assert_eq!(config(&long), config(&short));
+    // fewer cycles than measured, or not a multiple of the window: refused, nothing changed
+    for (cycles, message) in [("6", "has measured 10 cycles already"), ("11", "multiple of measure.window_cycles")] {
+        let r = granconv(&["run", "--resume", short.to_str().unwrap(), "--cycles", cycles, "-q"]);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(message), "{stderr}");
+    }
+    assert!(short.join("summary.json").exists());
+}

@@ -284,10 +284,13 @@ def run(
     return Run(folder)
 
 
-def resume(path: PathLike, *, progress: bool = True, plots: bool = True) -> Run:
-    """Continues an interrupted run from its checkpoint to its end."""
+def resume(path: PathLike, *, cycles: Optional[int] = None, progress: bool = True, plots: bool = True) -> Run:
+    """Continues an interrupted run from its checkpoint to its end. With
+    ``cycles``, makes the run (a finished one too) one of that many
+    measured cycles in all, bit for bit as if it had asked for them from
+    the start (``granconv run --resume DIR --cycles N``)."""
     with _Progress(progress, "resume") as callback:
-        _core.resume(str(path), not plots, callback)
+        _core.resume(str(path), not plots, callback, cycles)
     return Run(path)
 
 

@@ -21,8 +21,8 @@ def next_run_dir(base: str) -> str:
 def run(config: str, out: str, force: bool, no_plots: bool, progress: ProgressCallback = None) -> str:
     """Runs a config into `out` (GIL released); returns summary.json's text. Ctrl-C: KeyboardInterrupt after a checkpoint."""
 
-def resume(out: str, no_plots: bool, progress: ProgressCallback = None) -> str:
-    """Continues the interrupted run in `out`."""
+def resume(out: str, no_plots: bool, progress: ProgressCallback = None, cycles: Optional[int] = None) -> str:
+    """Continues the interrupted run in `out`; with `cycles`, extends it to that many measured cycles."""
 
 def sweep(
     text: str, name: str, base: str, out: str, jobs: int, force: bool, no_plots: bool, progress: ProgressCallback = None

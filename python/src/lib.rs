@@ -101,11 +101,23 @@ fn run(
     do_job(py, Job { config, out: PathBuf::from(out), resume: None, force, no_plots }, progress)
 }
 
-/// Continues the interrupted run in `out` from its checkpoint.
+/// Continues the interrupted run in `out` from its checkpoint; with
+/// `cycles`, makes the run (a finished one too) one of that many measured
+/// cycles in all.
 #[pyfunction]
-#[pyo3(signature = (out, no_plots, progress=None))]
-fn resume(py: Python<'_>, out: &str, no_plots: bool, progress: Option<Py<PyAny>>) -> PyResult<String> {
-    let state = resumable_state(Path::new(out)).map_err(to_py)?;
+#[pyo3(signature = (out, no_plots, progress=None, cycles=None))]
+fn resume(
+    py: Python<'_>,
+    out: &str,
+    no_plots: bool,
+    progress: Option<Py<PyAny>>,
+    cycles: Option<u64>,
+) -> PyResult<String> {
+    let state = match cycles {
+        Some(c) => granconv::run_folder::extend(Path::new(out), c),
+        None => resumable_state(Path::new(out)),
+    }
+    .map_err(to_py)?;
     let job = Job { config: state.config.clone(), out: PathBuf::from(out), resume: Some(state), force: true, no_plots };
     do_job(py, job, progress)
 }

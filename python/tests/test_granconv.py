@@ -234,3 +234,11 @@ def test_progress_prints_plain_lines_without_tqdm(tmp_path, capsys, monkeypatch)
     granconv.run(SMALL, tmp_path / "r", progress=True, plots=False)
     out = capsys.readouterr().out
     assert "run: 100%" in out
+
+
+def test_a_finished_run_extended_from_python_equals_the_longer_run(tmp_path):
+    long = granconv.run(granconv.Config(SMALL).set("run.cycles", 6), tmp_path / "long", progress=False, plots=False)
+    granconv.run(SMALL, tmp_path / "short", progress=False, plots=False)
+    extended = granconv.resume(tmp_path / "short", cycles=6, progress=False, plots=False)
+    assert summary_without_timings(extended.path) == summary_without_timings(long.path)
+    same_fields(extended.path, long.path)

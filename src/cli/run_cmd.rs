@@ -5,7 +5,7 @@ use clap::Args;
 use granconv::io::config::Config;
 use granconv::io::output::next_run_dir;
 use granconv::run::Summary;
-use granconv::run_folder::{Job, RunLock, Slot, inspect, resumable_state, run_job};
+use granconv::run_folder::{Job, RunLock, Slot, extend, inspect, resumable_state, run_job};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -34,6 +34,10 @@ pub struct RunArgs {
     /// comes from the checkpoint).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "set", "out", "force", "manifest"])]
     pub resume: Option<PathBuf>,
+    /// With --resume: make the run one of this many measured cycles in all
+    /// (a finished run too), bit for bit as if it had asked for them at the start.
+    #[arg(long, value_name = "N", requires = "resume")]
+    pub cycles: Option<u64>,
     /// Run one line of a sweep's manifest (see `granconv sweep --emit`); a
     /// finished run is skipped, an interrupted one continued.
     #[arg(long, value_name = "FILE", requires = "index", conflicts_with_all = ["config", "set", "out", "force"])]
@@ -59,7 +63,10 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     let mut _held_lock: Option<RunLock> = None;
     let job = match (&args.resume, &args.manifest) {
         (Some(dir), _) => {
-            let state = resumable_state(dir)?;
+            let state = match args.cycles {
+                Some(cycles) => extend(dir, cycles)?,
+                None => resumable_state(dir)?,
+            };
             Job {
                 config: state.config.clone(),
                 out: dir.clone(),

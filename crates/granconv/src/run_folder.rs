@@ -92,6 +92,35 @@ pub fn resumable_state(dir: &Path) -> Result<RunState, Error> {
     Ok(state)
 }
 
+/// Makes the run in `dir` (finished or interrupted) one of `cycles` measured
+/// cycles in all, and returns the state to continue from: the result is bit
+/// for bit the run that had asked for `cycles` from the start (the
+/// trajectory does not depend on where a run is cut). The folder's
+/// config.toml is rewritten and a finished run's summary.json removed
+/// first, so that an extension stopped half-way is an interrupted run of
+/// the longer config, to be resumed like any other.
+pub fn extend(dir: &Path, cycles: u64) -> Result<RunState, Error> {
+    let mut state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| Error::Input(e.to_string()))?;
+    let old = &state.config;
+    let measured = (state.next_cycle - 1).saturating_sub(old.run.warmup_cycles);
+    if cycles < measured {
+        return Err(Error::Input(format!(
+            "--cycles {cycles}: the run in {} has measured {measured} cycles already",
+            dir.display()
+        )));
+    }
+    let config =
+        Config::from_toml(&old.to_toml(), &dir.join(CONFIG).display().to_string(), &[format!("run.cycles={cycles}")])
+            .map_err(|e| Error::Input(format!("--cycles {cycles}: {e}")))?;
+    write_atomic(&dir.join(CONFIG), config.to_toml().as_bytes())?;
+    if is_finished(dir) {
+        std::fs::remove_file(dir.join(SUMMARY))
+            .map_err(|e| Error::Failure(format!("cannot remove {}: {e}", dir.join(SUMMARY).display())))?;
+    }
+    state.config = config;
+    Ok(state)
+}
+
 /// An exclusive lock on one run folder (`flock` on `PARENT/.NAME.lock`), so
 /// that two processes (a sweep started twice, a Slurm array resubmitted
 /// while the first still runs) never work on the same run. It is released
