@@ -286,3 +286,62 @@ fn a_finished_run_extended_equals_the_longer_run_bit_for_bit() {
     }
     assert!(short.join("summary.json").exists());
 }
+
+#[test]
+fn a_run_started_from_another_runs_state_continues_its_disks_and_keeps_the_ledger() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    let short = [
+        "--set",
+        "system.n=500",
+        "--set",
+        "run.cycle=50",
+        "--set",
+        "run.warmup_cycles=2",
+        "--set",
+        "run.cycles=4",
+        "-q",
+        "--no-plots",
+    ];
+    let mut args = vec!["run", "--out", a.to_str().unwrap()];
+    args.extend(short);
+    ok(&granconv(&args));
+    // a quench: stronger dissipation and a thermal top from a's final state (walls.temperature
+    // would change g too: Fr = m g L / T_base)
+    let r = granconv(&[
+        "run",
+        "--from",
+        a.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+        "--set",
+        "collisions.qn=40",
+        "--set",
+        "walls.top=thermal",
+        "-q",
+        "--no-plots",
+    ]);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    let (sa, sb) = (summary_without_timings(&a), summary_without_timings(&b));
+    assert_eq!(sb["config"]["collisions"]["qn"], 40.0);
+    assert_eq!(sb["config"]["run"]["cycles"], 4, "the source's config, changed by --set");
+    let (end_a, start_b) = (sa["energy"]["final"].as_f64().unwrap(), sb["energy"]["initial"].as_f64().unwrap());
+    assert!((end_a - start_b).abs() < 1e-12 * end_a, "b starts where a ended: {end_a} {start_b}");
+    assert!(sb["energy"]["ledger_error"].as_f64().unwrap() < 1e-10);
+    // N, the box and the side walls stay
+    for (set, key) in [
+        ("system.n=400", "system.n"),
+        ("walls.sides=periodic", "walls.sides"),
+        ("system.area_fraction=0.2", "system.area_fraction"),
+    ] {
+        let out = tmp.path().join("c");
+        let r = granconv(&["run", "--from", a.to_str().unwrap(), "--out", out.to_str().unwrap(), "--set", set, "-q"]);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(&format!("`{key}`")) && stderr.contains("keeps N, the box and the side walls"),
+            "{stderr}"
+        );
+        assert!(!out.exists());
+    }
+}

@@ -269,18 +269,25 @@ def run(
     config: Union[None, Config, Mapping[str, Any], PathLike] = None,
     out: Optional[PathLike] = None,
     *,
+    start_from: Optional[PathLike] = None,
     progress: bool = True,
     force: bool = False,
     plots: bool = True,
 ) -> Run:
     """Runs a simulation as ``granconv run`` does and returns the finished
-    run. ``out`` defaults to the next free ``runs/run-NNNN``. The GIL is
-    released while it runs; Ctrl-C (KeyboardInterrupt) stops it with a
-    checkpoint that ``resume`` (or ``granconv run --resume``) continues."""
-    cfg = _as_config(config)
+    run. ``out`` defaults to the next free ``runs/run-NNNN``. With
+    ``start_from`` (a run folder) the run starts from that run's last state
+    (``granconv run --from``), with that run's config when ``config`` is
+    None; N, the box and the side walls must stay. The GIL is released
+    while it runs; Ctrl-C (KeyboardInterrupt) stops it with a checkpoint
+    that ``resume`` (or ``granconv run --resume``) continues."""
+    if start_from is not None and config is None:
+        cfg = Config.from_file(Path(start_from) / "config.toml")
+    else:
+        cfg = _as_config(config)
     folder = str(out) if out is not None else _core.next_run_dir("runs")
     with _Progress(progress, "run") as callback:
-        _core.run(cfg.to_toml(), folder, force, not plots, callback)
+        _core.run(cfg.to_toml(), folder, force, not plots, callback, None if start_from is None else str(start_from))
     return Run(folder)
 
 

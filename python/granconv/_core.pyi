@@ -18,7 +18,9 @@ def config_json(text: str) -> str:
 def next_run_dir(base: str) -> str:
     """The next free BASE/run-NNNN."""
 
-def run(config: str, out: str, force: bool, no_plots: bool, progress: ProgressCallback = None) -> str:
+def run(
+    config: str, out: str, force: bool, no_plots: bool, progress: ProgressCallback = None, start_from: Optional[str] = None
+) -> str:
     """Runs a config into `out` (GIL released); returns summary.json's text. Ctrl-C: KeyboardInterrupt after a checkpoint."""
 
 def resume(out: str, no_plots: bool, progress: ProgressCallback = None, cycles: Optional[int] = None) -> str:

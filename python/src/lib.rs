@@ -88,7 +88,7 @@ fn do_job(py: Python<'_>, job: Job, progress: Option<Py<PyAny>>) -> PyResult<Str
 /// Runs a config into the folder `out`, as `granconv run`; returns
 /// summary.json's content.
 #[pyfunction]
-#[pyo3(signature = (config, out, force, no_plots, progress=None))]
+#[pyo3(signature = (config, out, force, no_plots, progress=None, start_from=None))]
 fn run(
     py: Python<'_>,
     config: &str,
@@ -96,9 +96,19 @@ fn run(
     force: bool,
     no_plots: bool,
     progress: Option<Py<PyAny>>,
+    start_from: Option<&str>,
 ) -> PyResult<String> {
     let config = config_from(config, "config", &[])?;
-    do_job(py, Job { config, out: PathBuf::from(out), resume: None, force, no_plots }, progress)
+    let initial = match start_from {
+        Some(dir) => {
+            let dir = Path::new(dir);
+            let (source, states) = granconv::run_folder::start_from(dir).map_err(to_py)?;
+            granconv::run_folder::check_same_system(&config, &source, dir).map_err(to_py)?;
+            Some(states)
+        }
+        None => None,
+    };
+    do_job(py, Job { config, out: PathBuf::from(out), resume: None, initial, force, no_plots }, progress)
 }
 
 /// Continues the interrupted run in `out` from its checkpoint; with
@@ -118,7 +128,14 @@ fn resume(
         None => resumable_state(Path::new(out)),
     }
     .map_err(to_py)?;
-    let job = Job { config: state.config.clone(), out: PathBuf::from(out), resume: Some(state), force: true, no_plots };
+    let job = Job {
+        config: state.config.clone(),
+        out: PathBuf::from(out),
+        resume: Some(state),
+        initial: None,
+        force: true,
+        no_plots,
+    };
     do_job(py, job, progress)
 }
 

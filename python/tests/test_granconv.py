@@ -242,3 +242,12 @@ def test_a_finished_run_extended_from_python_equals_the_longer_run(tmp_path):
     extended = granconv.resume(tmp_path / "short", cycles=6, progress=False, plots=False)
     assert summary_without_timings(extended.path) == summary_without_timings(long.path)
     same_fields(extended.path, long.path)
+
+
+def test_a_run_started_from_another_run_keeps_its_disks_and_refuses_another_n(tmp_path):
+    a = granconv.run(SMALL, tmp_path / "a", progress=False, plots=False)
+    b = granconv.run(granconv.Config(a.config).set("collisions.qn", 40), tmp_path / "b", start_from=a.path, progress=False, plots=False)
+    assert b.summary["qn"] == 40
+    assert abs(b.summary["energy"]["initial"] - a.summary["energy"]["final"]) < 1e-12 * a.summary["energy"]["final"]
+    with pytest.raises(ValueError, match="system.n"):
+        granconv.run(granconv.Config(a.config).set("system.n", 200), tmp_path / "c", start_from=a.path, progress=False)

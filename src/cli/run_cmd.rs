@@ -5,7 +5,9 @@ use clap::Args;
 use granconv::io::config::Config;
 use granconv::io::output::next_run_dir;
 use granconv::run::Summary;
-use granconv::run_folder::{Job, RunLock, Slot, extend, inspect, resumable_state, run_job};
+use granconv::run_folder::{
+    Job, RunLock, Slot, check_same_system, extend, inspect, resumable_state, run_job, start_from,
+};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -34,6 +36,11 @@ pub struct RunArgs {
     /// comes from the checkpoint).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["config", "set", "out", "force", "manifest"])]
     pub resume: Option<PathBuf>,
+    /// Start from the state of the run in DIR (its last checkpoint) with its
+    /// config, changed by CONFIG or --set (q, walls, gravity, measurements,
+    /// lengths; not N, the box or the side walls).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["resume", "manifest"])]
+    pub from: Option<PathBuf>,
     /// With --resume: make the run one of this many measured cycles in all
     /// (a finished run too), bit for bit as if it had asked for them at the start.
     #[arg(long, value_name = "N", requires = "resume")]
@@ -71,6 +78,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                 config: state.config.clone(),
                 out: dir.clone(),
                 resume: Some(state),
+                initial: None,
                 force: true,
                 no_plots: args.no_plots,
             }
@@ -95,14 +103,35 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                     }
                     return Ok(());
                 }
-                Slot::Resume(state) => {
-                    Job { config, out: entry.out, resume: Some(*state), force: true, no_plots: args.no_plots }
+                Slot::Resume(state) => Job {
+                    config,
+                    out: entry.out,
+                    resume: Some(*state),
+                    initial: None,
+                    force: true,
+                    no_plots: args.no_plots,
+                },
+                Slot::Fresh => {
+                    Job { config, out: entry.out, resume: None, initial: None, force: false, no_plots: args.no_plots }
                 }
-                Slot::Fresh => Job { config, out: entry.out, resume: None, force: false, no_plots: args.no_plots },
             }
         }
         (None, None) => {
-            let config = Config::load(args.config.as_deref(), &args.set)?;
+            // --from: the source run's state, and its config unless a file is given
+            let source = args.from.as_deref().map(start_from).transpose()?;
+            let config = match (&source, &args.config) {
+                (Some((source_config, _)), None) => {
+                    Config::from_toml(&source_config.to_toml(), "the --from run's config", &args.set)?
+                }
+                _ => Config::load(args.config.as_deref(), &args.set)?,
+            };
+            let initial = match (source, &args.from) {
+                (Some((source_config, states)), Some(dir)) => {
+                    check_same_system(&config, &source_config, dir)?;
+                    Some(states)
+                }
+                _ => None,
+            };
             if let Some(path) = &args.config
                 && !args.quiet
                 && std::fs::read_to_string(path).is_ok_and(|t| Config::sets_no_key(&t))
@@ -113,7 +142,7 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                 );
             }
             let out = args.out.clone().unwrap_or_else(|| next_run_dir(&default_runs_dir()));
-            Job { config, out, resume: None, force: args.force, no_plots: args.no_plots }
+            Job { config, out, resume: None, initial, force: args.force, no_plots: args.no_plots }
         }
     };
     let config = &job.config;

@@ -4,7 +4,7 @@
 //! roll, and nothing in the system can remove it).
 
 use crate::boundary::SideWalls;
-use crate::disk::{Disk, EV_NONE, px_to_fixed};
+use crate::disk::{Disk, DiskState, EV_NONE, px_to_fixed};
 use crate::kind::ParticleKind;
 use crate::simulation::Params;
 use rand::RngExt;
@@ -18,6 +18,18 @@ pub enum InitError {
     TooDense { n: usize, width: f64, height: f64, fraction: f64, fit: usize },
     #[error("bad particle kind: {0}")]
     BadKind(String),
+    #[error("the initial state has {found} disks, the config {expected}: set system.n = {found}")]
+    Count { found: usize, expected: usize },
+    #[error(
+        "disk {id} of the initial state is at ({x}, {y}), outside the {width} x {height} box (its centre must be a radius inside every wall)"
+    )]
+    Outside { id: usize, x: f64, y: f64, width: f64, height: f64 },
+    #[error(
+        "disks {a} and {b} of the initial state overlap: their centres are {distance} apart, less than their contact distance {contact}"
+    )]
+    Overlap { a: usize, b: usize, distance: f64, contact: f64 },
+    #[error("disk {id} of the initial state has a velocity that is not a finite number")]
+    NotFinite { id: usize },
 }
 
 /// Random sequential addition works up to its jamming limit (0.547 in 2D);
@@ -66,6 +78,88 @@ pub fn initial_disks<K: ParticleKind, R: rand::Rng>(
         d.partner = EV_NONE;
     }
     Ok((disks, kind))
+}
+
+/// Disks at given positions with given velocities (disk k is `states[k]`,
+/// id k), refused with the offending disk named when one is outside the
+/// box, two overlap, or a number is not finite. The x momenta are taken in
+/// fixed point as they are (a state from a granconv run keeps Σ p_x = 0
+/// exactly).
+pub fn given_disks<K: ParticleKind>(p: &Params, kind: &K, states: &[DiskState]) -> Result<Vec<Disk>, InitError> {
+    if states.len() != p.n {
+        return Err(InitError::Count { found: states.len(), expected: p.n });
+    }
+    let periodic = p.sides == SideWalls::Periodic;
+    for (id, s) in states.iter().enumerate() {
+        if ![s.x, s.y, s.vx, s.vy].iter().all(|v| v.is_finite()) {
+            return Err(InitError::NotFinite { id });
+        }
+        let r = kind.radius(id);
+        let inside_x = if periodic { (0.0..p.width).contains(&s.x) } else { s.x >= r && s.x <= p.width - r };
+        if !inside_x || s.y < r || s.y > p.height - r {
+            return Err(InitError::Outside { id, x: s.x, y: s.y, width: p.width, height: p.height });
+        }
+    }
+    // overlaps, on a grid of cells at least one largest diameter wide
+    let d = kind.max_diameter();
+    let nx = ((p.width / d).floor() as usize).max(1);
+    let ny = ((p.height / d).floor() as usize).max(1);
+    let cell = |x: f64, y: f64| {
+        let i = ((x / p.width * nx as f64) as usize).min(nx - 1);
+        let j = ((y / p.height * ny as f64) as usize).min(ny - 1);
+        (i, j)
+    };
+    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); nx * ny];
+    for (k, s) in states.iter().enumerate() {
+        let (i, j) = cell(s.x, s.y);
+        cells[j * nx + i].push(k);
+    }
+    for (a, s) in states.iter().enumerate() {
+        let (i, j) = cell(s.x, s.y);
+        for dj in -1i64..=1 {
+            let jj = j as i64 + dj;
+            if jj < 0 || jj >= ny as i64 {
+                continue;
+            }
+            for di in -1i64..=1 {
+                let mut ii = i as i64 + di;
+                if periodic {
+                    ii = ii.rem_euclid(nx as i64);
+                } else if ii < 0 || ii >= nx as i64 {
+                    continue;
+                }
+                for &b in &cells[jj as usize * nx + ii as usize] {
+                    if b <= a {
+                        continue;
+                    }
+                    let o = &states[b];
+                    let mut dx = (s.x - o.x).abs();
+                    if periodic {
+                        dx = dx.min(p.width - dx);
+                    }
+                    let distance = (dx * dx + (s.y - o.y) * (s.y - o.y)).sqrt();
+                    let contact = kind.contact(a, b);
+                    if distance < contact * (1.0 - 1e-9) {
+                        return Err(InitError::Overlap { a, b, distance, contact });
+                    }
+                }
+            }
+        }
+    }
+    Ok(states
+        .iter()
+        .enumerate()
+        .map(|(k, s)| Disk {
+            x: s.x,
+            y: s.y,
+            vy: s.vy,
+            t: 0.0,
+            pxq: px_to_fixed(kind.mass(k) * s.vx),
+            id: k as u32,
+            partner: EV_NONE,
+            ..Default::default()
+        })
+        .collect())
 }
 
 /// Subtracts the mean x momentum in exact integer arithmetic, spreading the

@@ -113,6 +113,31 @@ impl<K: ParticleKind> Simulation<K> {
         kind.check(params.n).map_err(InitError::BadKind)?;
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
         let (disks, kind) = init::initial_disks(&params, kind, &mut rng)?;
+        Ok(Simulation::start(params, disks, kind, rng))
+    }
+
+    /// A simulation at time 0 whose disk k (id k) starts at `states[k]`
+    /// (another run's state, a file): refused, naming the disk, when one is
+    /// outside the box, two overlap or a number is not finite. The random
+    /// generator is seeded from `params.seed`.
+    pub fn from_disk_states(params: Params, kind: K, states: &[DiskState]) -> Result<Self, InitError> {
+        kind.check(params.n).map_err(InitError::BadKind)?;
+        let disks = init::given_disks(&params, &kind, states)?;
+        let rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
+        Ok(Simulation::start(params, disks, kind, rng))
+    }
+
+    /// Every disk's position and velocity now, in the order of their ids.
+    pub fn disk_states(&self) -> Vec<DiskState> {
+        let mut rows: Vec<(u32, DiskState)> =
+            (0..self.n()).map(|i| (self.disk_id(i), self.state_at(i, self.state.now))).collect();
+        rows.sort_unstable_by_key(|r| r.0);
+        rows.into_iter().map(|r| r.1).collect()
+    }
+
+    /// A fresh simulation of these disks at time 0: shells, predictions,
+    /// calendar, initial energy.
+    fn start(params: Params, disks: Vec<Disk>, kind: K, rng: Xoshiro256PlusPlus) -> Self {
         let n = params.n;
         let last_collision = if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() };
         let state = EngineState {
@@ -134,7 +159,7 @@ impl<K: ParticleKind> Simulation<K> {
         }
         sim.calendar.rebuild();
         sim.state.initial_energy = sim.total_energy();
-        Ok(sim)
+        sim
     }
 
     /// Continues a run from a saved state. The neighbour lists, the grid and

@@ -295,23 +295,52 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, hooks: Hooks) -> 
 pub fn execute_observed<O: Observer>(
     config: &Config,
     resume: Option<RunState>,
+    hooks: Hooks,
+    observer: &mut O,
+) -> Result<RunResult, JobError> {
+    let start = match resume {
+        Some(r) => Start::Resume(Box::new(r)),
+        None => Start::Fresh,
+    };
+    execute_start(config, start, hooks, observer)
+}
+
+/// Where a run starts.
+pub enum Start {
+    /// The config's initial state (random positions, Maxwellian velocities).
+    Fresh,
+    /// A checkpoint of this very run.
+    Resume(Box<RunState>),
+    /// Given positions and velocities (disk k is element k), e.g. another
+    /// run's final state or a file: the run starts at time 0 from them.
+    From(Vec<crate::engine::DiskState>),
+}
+
+/// [`execute_observed`] from any [`Start`].
+pub fn execute_start<O: Observer>(
+    config: &Config,
+    start: Start,
     mut hooks: Hooks,
     observer: &mut O,
 ) -> Result<RunResult, JobError> {
     crate::memory::check(config).map_err(|e| JobError::Memory(e.to_string()))?;
     let Resolved { params, q, qn } = config.resolve();
     let wall_start = Instant::now();
-    let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match resume {
-        None => {
-            let mut sim = Simulation::new(params.clone())?;
-            sim.set_sample_interval(config.measure.sample_interval);
-            // the yardstick of the collapse guard: Enskog's collision rate
-            // of the initial state
-            let density = params.n as f64 / (params.width * params.height);
-            let omega = crate::validate::theory::enskog_frequency(density, params.wall_temperature);
-            (sim, None, 1, 0.0, 0.0, Some(omega))
+    let fresh = |mut sim: Simulation| {
+        sim.set_sample_interval(config.measure.sample_interval);
+        // the yardstick of the collapse guard: Enskog's collision rate
+        // of the initial state
+        let density = params.n as f64 / (params.width * params.height);
+        let omega = crate::validate::theory::enskog_frequency(density, params.wall_temperature);
+        (sim, None, 1, 0.0, 0.0, Some(omega))
+    };
+    let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match start {
+        Start::Fresh => fresh(Simulation::new(params.clone())?),
+        Start::From(states) => {
+            fresh(Simulation::from_disk_states(params.clone(), crate::engine::Monodisperse, &states)?)
         }
-        Some(r) => {
+        Start::Resume(r) => {
+            let r = *r;
             let sim = Simulation::from_state(params.clone(), r.engine).map_err(JobError::BadCheckpoint)?;
             (sim, r.sampler, r.next_cycle, r.cpu_seconds, r.wall_seconds, r.reference_rate)
         }

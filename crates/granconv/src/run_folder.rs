@@ -11,7 +11,7 @@
 use crate::error::Error;
 use crate::io::config::Config;
 use crate::io::output::{OutputDir, write_atomic};
-use crate::run::{Hooks, JobError, Progress, RunResult, RunState, SnapshotSink, Summary, execute_with};
+use crate::run::{Hooks, JobError, Progress, RunResult, RunState, SnapshotSink, Start, Summary, execute_start};
 use granconv_engine::Simulation;
 use granconv_engine::boundary::SideWalls;
 use std::io::{BufWriter, Write};
@@ -121,6 +121,43 @@ pub fn extend(dir: &Path, cycles: u64) -> Result<RunState, Error> {
     Ok(state)
 }
 
+/// The state of the run in `dir` (its last checkpoint: the end of a
+/// finished run, or where an interrupted one stopped) as the initial
+/// positions and velocities of a new run of `config`, and the source's
+/// config. The new run may change the dissipation, the walls' kinds and
+/// temperature, gravity, the measurements and the run's length; it must
+/// keep N and the box (area fraction, aspect ratio) and the side walls.
+pub fn start_from(dir: &Path) -> Result<(Config, Vec<granconv_engine::DiskState>), Error> {
+    let state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| Error::Input(e.to_string()))?;
+    let config = state.config.clone();
+    let sim = Simulation::from_state(config.resolve().params, state.engine)
+        .map_err(|e| Error::Input(format!("the checkpoint in {} does not fit its config: {e}", dir.display())))?;
+    Ok((config, sim.disk_states()))
+}
+
+/// Checks that a run of `config` can start from the state of a run of `source`.
+pub fn check_same_system(config: &Config, source: &Config, dir: &Path) -> Result<(), Error> {
+    let (a, b) = (&config.system, &source.system);
+    let differs = if a.n != b.n {
+        Some(("system.n", a.n.to_string(), b.n.to_string()))
+    } else if a.area_fraction != b.area_fraction {
+        Some(("system.area_fraction", a.area_fraction.to_string(), b.area_fraction.to_string()))
+    } else if a.aspect_ratio != b.aspect_ratio {
+        Some(("system.aspect_ratio", a.aspect_ratio.to_string(), b.aspect_ratio.to_string()))
+    } else if config.walls.sides != source.walls.sides {
+        Some(("walls.sides", config.walls.sides.to_string(), source.walls.sides.to_string()))
+    } else {
+        None
+    };
+    match differs {
+        Some((key, new, old)) => Err(Error::Input(format!(
+            "`{key}` = {new}, but the run in {} has {old}: a run started from another run's state keeps N, the box and the side walls",
+            dir.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// An exclusive lock on one run folder (`flock` on `PARENT/.NAME.lock`), so
 /// that two processes (a sweep started twice, a Slurm array resubmitted
 /// while the first still runs) never work on the same run. It is released
@@ -156,6 +193,9 @@ pub struct Job {
     pub config: Config,
     pub out: PathBuf,
     pub resume: Option<RunState>,
+    /// Start from these positions and velocities (disk k is element k)
+    /// instead of the config's initial state ([`start_from`]).
+    pub initial: Option<Vec<granconv_engine::DiskState>>,
     /// Write into a non-empty folder.
     pub force: bool,
     pub no_plots: bool,
@@ -185,7 +225,7 @@ impl SnapshotSink for DumpFile {
 /// by a signal handler, or by Python's Ctrl-C) stops the run at the next
 /// chunk with a checkpoint and [`Error::Interrupted`].
 pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progress)) -> Result<Summary, Error> {
-    let Job { config, out, resume, force, no_plots } = job;
+    let Job { config, out, resume, initial, force, no_plots } = job;
     let resumed = resume.is_some();
     // refused before anything is allocated or written
     crate::memory::check(&config)?;
@@ -225,7 +265,12 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
             checkpoint: Some(&mut save),
             interrupt: Some(interrupt),
         };
-        execute_with(&config, resume, hooks)
+        let start = match (resume, initial) {
+            (Some(r), _) => Start::Resume(Box::new(r)),
+            (None, Some(states)) => Start::From(states),
+            (None, None) => Start::Fresh,
+        };
+        execute_start(&config, start, hooks, &mut ())
     };
     let result = match outcome {
         Ok(r) => r,

@@ -116,7 +116,7 @@ pub fn run_local(
                         Slot::Resume(state) => Some(*state),
                         Slot::Fresh => None,
                     };
-                    let job = Job { config: run.config.clone(), out, resume, force: false, no_plots };
+                    let job = Job { config: run.config.clone(), out, resume, initial: None, force: false, no_plots };
                     let t0 = Instant::now();
                     let mut on_progress = |p: Progress| {
                         let mut s = progress.lock().expect("no panics");
