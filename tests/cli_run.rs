@@ -286,3 +286,50 @@ fn a_run_too_large_for_the_memory_limit_is_refused_and_leaves_nothing() {
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(!out.exists(), "nothing left behind");
 }
+
+#[test]
+fn a_run_starts_from_a_snapshot_frame_and_refuses_bad_initial_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a");
+    let mut args = vec!["run", "--out", a.to_str().unwrap(), "-q", "--no-plots", "--set", "measure.snapshot_every=1"];
+    args.extend(SHORT);
+    ok(&granconv(&args));
+    let frames = a.join("snapshots.lammpstrj");
+    let b = tmp.path().join("b");
+    let mut args = vec![
+        "run",
+        "--out",
+        b.to_str().unwrap(),
+        "-q",
+        "--no-plots",
+        "--initial",
+        frames.to_str().unwrap(),
+        "--frame",
+        "0",
+    ];
+    args.extend(SHORT);
+    ok(&granconv(&args));
+    // a disk moved onto another, one moved out of the box: refused naming the disk, nothing left
+    let text = std::fs::read_to_string(&frames).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let first_atom = lines.iter().position(|l| l.starts_with("ITEM: ATOMS")).unwrap() + 1;
+    let other: Vec<&str> = lines[first_atom].split_whitespace().collect();
+    for (edit, message) in [
+        (format!("2 1 {} {} 0 0 0 0 0.5", other[2], other[3]), "disks 0 and 1 of the initial state overlap"),
+        ("2 1 -3 5 0 0 0 0 0.5".to_string(), "disk 1 of the initial state is at (-3, 5), outside"),
+    ] {
+        let mut edited = lines.clone();
+        edited[first_atom + 1] = &edit;
+        let bad = tmp.path().join("bad.lammpstrj");
+        std::fs::write(&bad, edited[..first_atom + 300].join("\n") + "\n").unwrap();
+        let out = tmp.path().join("c");
+        let mut args =
+            vec!["run", "--out", out.to_str().unwrap(), "-q", "--initial", bad.to_str().unwrap(), "--frame", "0"];
+        args.extend(SHORT);
+        let r = granconv(&args);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(message), "{stderr}");
+        assert!(!out.exists(), "nothing left behind");
+    }
+}

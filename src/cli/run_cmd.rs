@@ -41,6 +41,14 @@ pub struct RunArgs {
     /// lengths; not N, the box or the side walls).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["resume", "manifest"])]
     pub from: Option<PathBuf>,
+    /// Start from the positions and velocities in a LAMMPS dump (granconv's
+    /// own snapshots.lammpstrj among them; the last frame unless --frame)
+    /// or a LAMMPS data file, ordered by atom id.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["resume", "manifest", "from"])]
+    pub initial: Option<PathBuf>,
+    /// The frame of --initial's dump to start from, from 0.
+    #[arg(long, requires = "initial")]
+    pub frame: Option<usize>,
     /// With --resume: make the run one of this many measured cycles in all
     /// (a finished run too), bit for bit as if it had asked for them at the start.
     #[arg(long, value_name = "N", requires = "resume")]
@@ -125,11 +133,12 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                 }
                 _ => Config::load(args.config.as_deref(), &args.set)?,
             };
-            let initial = match (source, &args.from) {
-                (Some((source_config, states)), Some(dir)) => {
+            let initial = match (source, &args.from, &args.initial) {
+                (Some((source_config, states)), Some(dir), _) => {
                     check_same_system(&config, &source_config, dir)?;
                     Some(states)
                 }
+                (_, _, Some(file)) => Some(granconv::io::dump::read_lammps(file, args.frame).map_err(CliError::Input)?),
                 _ => None,
             };
             if let Some(path) = &args.config

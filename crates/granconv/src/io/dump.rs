@@ -23,3 +23,187 @@ pub fn write_frame(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()
     }
     Ok(())
 }
+
+/// Positions and velocities read from a LAMMPS file, in the order of the
+/// atoms' ids: a dump (granconv's own `snapshots.lammpstrj`, or any dump
+/// with `x y` and `vx vy` columns; `frame` counts from 0, the last frame
+/// when None) or a data file (`Atoms` with `id type x y z`, and
+/// `Velocities` with `id vx vy vz`; no velocities: at rest). z is ignored.
+pub fn read_lammps(path: &std::path::Path, frame: Option<usize>) -> Result<Vec<crate::engine::DiskState>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let bad = |line: usize, what: &str| format!("{}:{line}: {what}", path.display());
+    if text.contains("ITEM: ATOMS") {
+        read_dump(&text, frame).map_err(|(line, what)| bad(line, &what))
+    } else {
+        read_data(&text).map_err(|(line, what)| bad(line, &what))
+    }
+}
+
+type ReadError = (usize, String);
+
+fn number(s: &str, line: usize) -> Result<f64, ReadError> {
+    s.parse::<f64>().map_err(|_| (line, format!("`{s}` is not a number")))
+}
+
+fn read_dump(text: &str, frame: Option<usize>) -> Result<Vec<crate::engine::DiskState>, ReadError> {
+    let lines: Vec<&str> = text.lines().collect();
+    let starts: Vec<usize> =
+        lines.iter().enumerate().filter(|(_, l)| l.starts_with("ITEM: TIMESTEP")).map(|(k, _)| k).collect();
+    let count = starts.len();
+    let pick = match frame {
+        Some(f) if f < count => f,
+        Some(f) => {
+            return Err((
+                1,
+                format!("frame {f} asked for, the file has {count} frames (0 to {})", count.saturating_sub(1)),
+            ));
+        }
+        None if count > 0 => count - 1,
+        None => return Err((1, "no frame (no `ITEM: TIMESTEP`)".into())),
+    };
+    let end = starts.get(pick + 1).copied().unwrap_or(lines.len());
+    let mut k = starts[pick];
+    let mut n = None;
+    while k < end {
+        let line = lines[k];
+        if line.starts_with("ITEM: NUMBER OF ATOMS") {
+            n = Some(
+                lines
+                    .get(k + 1)
+                    .and_then(|l| l.trim().parse::<usize>().ok())
+                    .ok_or((k + 2, "expected the number of atoms".to_string()))?,
+            );
+        }
+        if let Some(columns) = line.strip_prefix("ITEM: ATOMS") {
+            let names: Vec<&str> = columns.split_whitespace().collect();
+            let col = |name: &str| names.iter().position(|c| *c == name).ok_or((k + 1, format!("no `{name}` column")));
+            let (id, x, y, vx, vy) = (col("id")?, col("x")?, col("y")?, col("vx")?, col("vy")?);
+            let n = n.ok_or((k + 1, "no `ITEM: NUMBER OF ATOMS` before the atoms".to_string()))?;
+            let mut rows = Vec::with_capacity(n);
+            for j in 0..n {
+                let at = k + 1 + j;
+                let fields: Vec<&str> = lines
+                    .get(at)
+                    .ok_or((at, format!("the frame ends after {j} of {n} atoms")))?
+                    .split_whitespace()
+                    .collect();
+                let get = |c: usize| {
+                    fields
+                        .get(c)
+                        .ok_or((at + 1, format!("expected {} columns", names.len())))
+                        .and_then(|s| number(s, at + 1))
+                };
+                rows.push((
+                    get(id)? as i64,
+                    crate::engine::DiskState { x: get(x)?, y: get(y)?, vx: get(vx)?, vy: get(vy)? },
+                ));
+            }
+            return by_id(rows, k + 2);
+        }
+        k += 1;
+    }
+    Err((starts[pick] + 1, "the frame has no `ITEM: ATOMS` section".into()))
+}
+
+fn read_data(text: &str) -> Result<Vec<crate::engine::DiskState>, ReadError> {
+    let lines: Vec<&str> = text.lines().collect();
+    let n = lines
+        .iter()
+        .find_map(|l| {
+            l.split_whitespace()
+                .collect::<Vec<_>>()
+                .as_slice()
+                .first()
+                .filter(|_| l.trim_end().ends_with(" atoms"))
+                .and_then(|v| v.parse::<usize>().ok())
+        })
+        .ok_or((1, "not a LAMMPS dump (`ITEM: ATOMS`) or data file (`N atoms`)".to_string()))?;
+    // the n numbered lines after a section's title (blank lines and comments skipped)
+    let section = |title: &str| -> Option<Vec<(usize, Vec<&str>)>> {
+        let at = lines.iter().position(|l| l.split('#').next().unwrap_or("").trim() == title)?;
+        Some(
+            lines[at + 1..]
+                .iter()
+                .enumerate()
+                .map(|(j, l)| (at + 2 + j, l.split('#').next().unwrap_or("").split_whitespace().collect::<Vec<_>>()))
+                .filter(|(_, f)| !f.is_empty())
+                .take(n)
+                .collect(),
+        )
+    };
+    let atoms = section("Atoms").ok_or((1, "no `Atoms` section".to_string()))?;
+    if atoms.len() < n {
+        return Err((lines.len(), format!("`Atoms` has {} of {n} lines", atoms.len())));
+    }
+    let mut velocity = std::collections::HashMap::new();
+    for (line, f) in section("Velocities").unwrap_or_default() {
+        if f.len() < 3 {
+            return Err((line, "expected `id vx vy vz`".into()));
+        }
+        velocity.insert(number(f[0], line)? as i64, (number(f[1], line)?, number(f[2], line)?));
+    }
+    let mut rows = Vec::with_capacity(n);
+    for (line, f) in atoms {
+        if f.len() < 4 {
+            return Err((line, "expected `id type x y z` (atom style atomic)".into()));
+        }
+        let id = number(f[0], line)? as i64;
+        let (vx, vy) = velocity.get(&id).copied().unwrap_or((0.0, 0.0));
+        rows.push((id, crate::engine::DiskState { x: number(f[2], line)?, y: number(f[3], line)?, vx, vy }));
+    }
+    by_id(rows, 1)
+}
+
+fn by_id(
+    mut rows: Vec<(i64, crate::engine::DiskState)>,
+    line: usize,
+) -> Result<Vec<crate::engine::DiskState>, ReadError> {
+    rows.sort_by_key(|r| r.0);
+    if let Some(w) = rows.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err((line, format!("atom id {} appears twice", w[0].0)));
+    }
+    Ok(rows.into_iter().map(|r| r.1).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_snapshot_frame_reads_back_bit_for_bit() {
+        let config = crate::Config::from_toml("[system]\nn = 300\n[walls]\nsides = \"periodic\"\n", "t", &[]).unwrap();
+        let mut sim = Simulation::new(config.resolve().params).unwrap();
+        sim.run(crate::engine::Stop::PairCollisions(20_000), &mut ()).unwrap();
+        let mut text = Vec::new();
+        write_frame(&mut text, &sim).unwrap();
+        sim.run(crate::engine::Stop::PairCollisions(40_000), &mut ()).unwrap();
+        write_frame(&mut text, &sim).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.lammpstrj");
+        std::fs::write(&path, &text).unwrap();
+        let last = read_lammps(&path, None).unwrap();
+        let bits = |v: &[crate::engine::DiskState]| {
+            v.iter().map(|s| [s.x, s.y, s.vx, s.vy].map(f64::to_bits)).collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&last), bits(&sim.disk_states()));
+        assert_eq!(read_lammps(&path, Some(1)).unwrap().len(), 300);
+        let e = read_lammps(&path, Some(2)).unwrap_err();
+        assert!(e.contains("frame 2 asked for, the file has 2 frames"), "{e}");
+    }
+
+    #[test]
+    fn a_data_file_reads_atoms_and_velocities_by_id() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("d.data");
+        let text = "LAMMPS data file\n\n3 atoms\n1 atom types\n\n0 10 xlo xhi\n0 10 ylo yhi\n\nAtoms # atomic\n\n2 1 3.0 4.0 0\n1 1 1.0 2.0 0\n3 1 5.0 6.0 0\n\nVelocities\n\n1 0.1 0.2 0\n3 0.5 0.6 0\n";
+        std::fs::write(&path, text).unwrap();
+        let s = read_lammps(&path, None).unwrap();
+        assert_eq!([s[0].x, s[0].y, s[0].vx, s[0].vy], [1.0, 2.0, 0.1, 0.2]);
+        assert_eq!([s[1].x, s[1].vx], [3.0, 0.0], "no velocity line: at rest");
+        assert_eq!([s[2].y, s[2].vy], [6.0, 0.6]);
+        std::fs::write(&path, text.replace("3 1 5.0", "1 1 5.0")).unwrap();
+        assert!(read_lammps(&path, None).unwrap_err().contains("atom id 1 appears twice"));
+        std::fs::write(&path, "just words\n").unwrap();
+        assert!(read_lammps(&path, None).unwrap_err().contains("not a LAMMPS dump"));
+    }
+}
