@@ -80,6 +80,29 @@ pub fn initial_disks<K: ParticleKind, R: rand::Rng>(
     Ok((disks, kind))
 }
 
+/// The cells (index j·nx + i) of the 3 × 3 block around cell (i, j) that
+/// exist, x wrapping when periodic, in a fixed order; `visit` returns false
+/// to stop.
+fn around(i: usize, j: usize, nx: usize, ny: usize, periodic: bool, mut visit: impl FnMut(usize) -> bool) {
+    for dj in -1i64..=1 {
+        let jj = j as i64 + dj;
+        if jj < 0 || jj >= ny as i64 {
+            continue;
+        }
+        for di in -1i64..=1 {
+            let mut ii = i as i64 + di;
+            if periodic {
+                ii = ii.rem_euclid(nx as i64);
+            } else if ii < 0 || ii >= nx as i64 {
+                continue;
+            }
+            if !visit(jj as usize * nx + ii as usize) {
+                return;
+            }
+        }
+    }
+}
+
 /// Disks at given positions with given velocities (disk k is `states[k]`,
 /// id k), refused with the offending disk named when one is outside the
 /// box, two overlap, or a number is not finite. The x momenta are taken in
@@ -116,34 +139,25 @@ pub fn given_disks<K: ParticleKind>(p: &Params, kind: &K, states: &[DiskState]) 
     }
     for (a, s) in states.iter().enumerate() {
         let (i, j) = cell(s.x, s.y);
-        for dj in -1i64..=1 {
-            let jj = j as i64 + dj;
-            if jj < 0 || jj >= ny as i64 {
-                continue;
-            }
-            for di in -1i64..=1 {
-                let mut ii = i as i64 + di;
+        let mut overlap = None;
+        around(i, j, nx, ny, periodic, |c| {
+            for &b in cells[c].iter().filter(|&&b| b > a) {
+                let o = &states[b];
+                let mut dx = (s.x - o.x).abs();
                 if periodic {
-                    ii = ii.rem_euclid(nx as i64);
-                } else if ii < 0 || ii >= nx as i64 {
-                    continue;
+                    dx = dx.min(p.width - dx);
                 }
-                for &b in &cells[jj as usize * nx + ii as usize] {
-                    if b <= a {
-                        continue;
-                    }
-                    let o = &states[b];
-                    let mut dx = (s.x - o.x).abs();
-                    if periodic {
-                        dx = dx.min(p.width - dx);
-                    }
-                    let distance = (dx * dx + (s.y - o.y) * (s.y - o.y)).sqrt();
-                    let contact = kind.contact(a, b);
-                    if distance < contact * (1.0 - 1e-9) {
-                        return Err(InitError::Overlap { a, b, distance, contact });
-                    }
+                let distance = (dx * dx + (s.y - o.y) * (s.y - o.y)).sqrt();
+                let contact = kind.contact(a, b);
+                if distance < contact * (1.0 - 1e-9) {
+                    overlap = Some(InitError::Overlap { a, b, distance, contact });
+                    return false;
                 }
             }
+            true
+        });
+        if let Some(e) = overlap {
+            return Err(e);
         }
     }
     Ok(states
@@ -210,32 +224,21 @@ fn random_positions<R: rand::Rng>(p: &Params, diameter: f64, rng: &mut R) -> Opt
         let cx = ((x / cw) as usize).min(nx - 1);
         let cy = ((y / ch) as usize).min(ny - 1);
         let mut free = true;
-        'search: for dy in -1i64..=1 {
-            let yy = cy as i64 + dy;
-            if yy < 0 || yy >= ny as i64 {
-                continue;
-            }
-            for dx in -1i64..=1 {
-                let mut xx = cx as i64 + dx;
+        around(cx, cy, nx, ny, periodic, |c| {
+            for &k in &cells[c] {
+                let q = placed[k as usize];
+                let mut ddx = (x - q[0]).abs();
                 if periodic {
-                    xx = xx.rem_euclid(nx as i64);
-                } else if xx < 0 || xx >= nx as i64 {
-                    continue;
+                    ddx = ddx.min(p.width - ddx);
                 }
-                for &k in &cells[yy as usize * nx + xx as usize] {
-                    let q = placed[k as usize];
-                    let mut ddx = (x - q[0]).abs();
-                    if periodic {
-                        ddx = ddx.min(p.width - ddx);
-                    }
-                    let ddy = y - q[1];
-                    if ddx * ddx + ddy * ddy < diameter * diameter * (1.0 + 1e-9) {
-                        free = false;
-                        break 'search;
-                    }
+                let ddy = y - q[1];
+                if ddx * ddx + ddy * ddy < diameter * diameter * (1.0 + 1e-9) {
+                    free = false;
+                    return false;
                 }
             }
-        }
+            true
+        });
         if free {
             cells[cy * nx + cx].push(placed.len() as u32);
             placed.push([x, y]);
