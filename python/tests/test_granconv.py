@@ -26,6 +26,16 @@ SMALL = {
 }
 
 
+def _need(module):
+    """The module; skipped where it is missing, unless GRANCONV_REQUIRE_NOTEBOOK
+    is set (as .ci/run sets it, having installed everything)."""
+    import importlib
+
+    if os.environ.get("GRANCONV_REQUIRE_NOTEBOOK"):
+        return importlib.import_module(module)
+    return pytest.importorskip(module)
+
+
 def cli(*args):
     assert BIN.exists(), f"build the command first (cargo build --release): {BIN}"
     return subprocess.run([str(BIN), *map(str, args)], capture_output=True, text=True)
@@ -251,3 +261,32 @@ def test_a_run_started_from_another_run_keeps_its_disks_and_refuses_another_n(tm
     assert abs(b.summary["energy"]["initial"] - a.summary["energy"]["final"]) < 1e-12 * a.summary["energy"]["final"]
     with pytest.raises(ValueError, match="system.n"):
         granconv.run(granconv.Config(a.config).set("system.n", 200), tmp_path / "c", start_from=a.path, progress=False)
+
+
+def test_gsd_snapshots_are_read_by_gsd_and_ovito_and_start_a_run(tmp_path):
+    gsd_hoomd = _need("gsd.hoomd")
+    ovito_io = _need("ovito.io")
+    cfg = granconv.Config(SMALL).set("measure.snapshot_every", 1)
+    text = granconv.run(cfg, tmp_path / "text", progress=False, plots=False)
+    binary = granconv.run(cfg.copy().set("measure.snapshot_format", "gsd"), tmp_path / "gsd", progress=False, plots=False)
+    path = binary.path / "snapshots.gsd"
+    with gsd_hoomd.open(path, "r") as traj:
+        assert len(traj) == 4
+        frame = traj[-1]
+        assert frame.configuration.dimensions == 2
+        assert frame.particles.N == 300
+        assert frame.particles.position.dtype == np.float32 and frame.particles.position.shape == (300, 3)
+        box = frame.configuration.box
+        assert abs(box[0] - text.summary["width"]) < 1e-4 and abs(box[1] - text.summary["height"]) < 1e-4
+        # the same trajectory as the text dump, in single precision
+        lines = (text.path / "snapshots.lammpstrj").read_text().splitlines()
+        atoms = lines[len(lines) - 300:]
+        xy = np.array([[float(v) for v in line.split()[2:4]] for line in atoms])
+        assert np.allclose(frame.particles.position[:, :2] + box[:2] / 2, xy, atol=1e-4)
+    pipeline = ovito_io.import_file(str(path))
+    assert pipeline.source.num_frames == 4
+    assert pipeline.compute(3).particles.count == 300
+    # a GSD frame as the initial state of a new run
+    r = cli("run", "--initial", path, "--frame", "2", "--out", tmp_path / "from-gsd", "-q", "--no-plots",
+            "--set", "system.n=300", "--set", "run.cycle=50", "--set", "run.cycles=2")
+    assert r.returncode == 0, r.stderr

@@ -42,8 +42,8 @@ pub struct RunArgs {
     #[arg(long, value_name = "DIR", conflicts_with_all = ["resume", "manifest"])]
     pub from: Option<PathBuf>,
     /// Start from the positions and velocities in a LAMMPS dump (granconv's
-    /// own snapshots.lammpstrj among them; the last frame unless --frame)
-    /// or a LAMMPS data file, ordered by atom id.
+    /// own snapshots among them; the last frame unless --frame), a LAMMPS
+    /// data file (by atom id) or a GSD file.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["resume", "manifest", "from"])]
     pub initial: Option<PathBuf>,
     /// The frame of --initial's dump to start from, from 0.

@@ -113,16 +113,38 @@ pub fn given_disks<K: ParticleKind>(p: &Params, kind: &K, states: &[DiskState]) 
         return Err(InitError::Count { found: states.len(), expected: p.n });
     }
     let periodic = p.sides == SideWalls::Periodic;
-    for (id, s) in states.iter().enumerate() {
+    // single-precision files (GSD) round positions by up to ~1e-5 σ: a disk
+    // that far outside its reach is put back on the wall, and pairs that
+    // far inside contact are let through (the engine collides a pair
+    // overlapping by round-off at once, if approaching)
+    const ROUNDING: f64 = 1e-5;
+    let mut states = states.to_vec();
+    for (id, s) in states.iter_mut().enumerate() {
         if ![s.x, s.y, s.vx, s.vy].iter().all(|v| v.is_finite()) {
             return Err(InitError::NotFinite { id });
         }
         let r = kind.radius(id);
-        let inside_x = if periodic { (0.0..p.width).contains(&s.x) } else { s.x >= r && s.x <= p.width - r };
-        if !inside_x || s.y < r || s.y > p.height - r {
+        let (x_lo, x_hi) = if periodic { (0.0, p.width) } else { (r, p.width - r) };
+        let outside =
+            s.x < x_lo - ROUNDING || s.x > x_hi + ROUNDING || s.y < r - ROUNDING || s.y > p.height - r + ROUNDING;
+        if outside {
             return Err(InitError::Outside { id, x: s.x, y: s.y, width: p.width, height: p.height });
         }
+        if periodic {
+            if s.x >= p.width {
+                s.x -= p.width;
+            } else if s.x < 0.0 {
+                s.x += p.width;
+            }
+            if !(0.0..p.width).contains(&s.x) {
+                s.x = 0.0;
+            }
+        } else {
+            s.x = s.x.clamp(x_lo, x_hi);
+        }
+        s.y = s.y.clamp(r, p.height - r);
     }
+    let states = &states[..];
     // overlaps, on a grid of cells at least one largest diameter wide
     let d = kind.max_diameter();
     let nx = ((p.width / d).floor() as usize).max(1);
@@ -149,7 +171,7 @@ pub fn given_disks<K: ParticleKind>(p: &Params, kind: &K, states: &[DiskState]) 
                 }
                 let distance = (dx * dx + (s.y - o.y) * (s.y - o.y)).sqrt();
                 let contact = kind.contact(a, b);
-                if distance < contact * (1.0 - 1e-9) {
+                if distance < contact - ROUNDING {
                     overlap = Some(InitError::Overlap { a, b, distance, contact });
                     return false;
                 }

@@ -9,7 +9,7 @@
 //! fresh run removes what it wrote.
 
 use crate::error::Error;
-use crate::io::config::Config;
+use crate::io::config::{Config, SnapshotFormat, SnapshotPrecision};
 use crate::io::output::{OutputDir, write_atomic};
 use crate::run::{Hooks, JobError, Progress, RunResult, RunState, SnapshotSink, Start, Summary, execute_start};
 use granconv_engine::Simulation;
@@ -36,6 +36,16 @@ pub const PROFILES_CSV: &str = "profiles.csv";
 pub const WINDOWS_CSV: &str = "windows.csv";
 /// Particle snapshots (LAMMPS dump text, read by OVITO).
 pub const SNAPSHOTS: &str = "snapshots.lammpstrj";
+/// Particle snapshots in GSD (`measure.snapshot_format = "gsd"`).
+pub const SNAPSHOTS_GSD: &str = "snapshots.gsd";
+
+/// The snapshot file of a config.
+pub fn snapshots_file(config: &Config) -> &'static str {
+    match config.measure.snapshot_format {
+        SnapshotFormat::Lammps => SNAPSHOTS,
+        SnapshotFormat::Gsd => SNAPSHOTS_GSD,
+    }
+}
 
 /// What a run folder holds.
 pub enum Slot {
@@ -206,17 +216,23 @@ pub fn provenance(summary: &Summary) -> String {
     format!("granconv {} seed {} N {} qN {} (config in {CONFIG})", summary.version, summary.seed, summary.n, summary.qn)
 }
 
-/// Snapshots are appended to snapshots.lammpstrj as the run goes.
-struct DumpFile {
-    writer: BufWriter<std::fs::File>,
+/// Snapshots are appended to the snapshot file as the run goes.
+enum DumpFile {
+    Lammps { writer: BufWriter<std::fs::File>, single: bool },
+    Gsd(crate::io::gsd::GsdWriter),
 }
 
 impl SnapshotSink for DumpFile {
     fn frame(&mut self, sim: &Simulation) -> std::io::Result<()> {
-        crate::io::dump::write_frame(&mut self.writer, sim)?;
-        // a frame is on disk before any later checkpoint says it was written
-        self.writer.flush()?;
-        self.writer.get_ref().sync_all()
+        match self {
+            DumpFile::Lammps { writer, single } => {
+                crate::io::dump::write_frame_with(writer, sim, *single)?;
+                // a frame is on disk before any later checkpoint says it was written
+                writer.flush()?;
+                writer.get_ref().sync_all()
+            }
+            DumpFile::Gsd(w) => w.frame(sim),
+        }
     }
 }
 
@@ -239,15 +255,30 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
     // snapshots: appended to the existing file when resuming, truncated to
     // the frames the checkpoint has seen (later ones are written again)
     let mut dump = if config.measure.snapshot_every > 0 {
-        let path = out.join(SNAPSHOTS);
-        let file = match &resume {
-            Some(state) => open_dump_for_resume(&path, state).map_err(|e| io_err("snapshots", &e))?,
-            None => {
-                dir.track(SNAPSHOTS);
-                std::fs::File::create(&path).map_err(|e| io_err("snapshots", &e))?
+        let name = snapshots_file(&config);
+        let path = out.join(name);
+        if resume.is_none() {
+            dir.track(name);
+        }
+        let dump = match (config.measure.snapshot_format, &resume) {
+            (SnapshotFormat::Lammps, resume) => {
+                let file = match resume {
+                    Some(state) => open_dump_for_resume(&path, state),
+                    None => std::fs::File::create(&path),
+                }
+                .map_err(|e| io_err("snapshots", &e))?;
+                let single = config.measure.snapshot_precision == SnapshotPrecision::Single;
+                DumpFile::Lammps { writer: BufWriter::new(file), single }
+            }
+            (SnapshotFormat::Gsd, Some(state)) => DumpFile::Gsd(
+                crate::io::gsd::GsdWriter::reopen(&path, frames_before(state) as u64)
+                    .map_err(|e| io_err("snapshots", &e))?,
+            ),
+            (SnapshotFormat::Gsd, None) => {
+                DumpFile::Gsd(crate::io::gsd::GsdWriter::create(&path).map_err(|e| io_err("snapshots", &e))?)
             }
         };
-        Some(DumpFile { writer: BufWriter::new(file) })
+        Some(dump)
     } else {
         None
     };
@@ -289,8 +320,8 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
             return Err(e.into());
         }
     };
-    if let Some(d) = dump {
-        let file = d.writer.into_inner().map_err(|e| io_err("snapshots", &e))?;
+    if let Some(DumpFile::Lammps { writer, .. }) = dump {
+        let file = writer.into_inner().map_err(|e| io_err("snapshots", &e))?;
         file.sync_all().map_err(|e| io_err("snapshots", &e))?;
     }
     write_results(&mut dir, &result, no_plots)?;
@@ -304,13 +335,18 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
     Ok(result.summary)
 }
 
+/// Snapshot frames written before the checkpoint `state` was taken.
+fn frames_before(state: &RunState) -> usize {
+    let c = &state.config;
+    let measured_done = (state.next_cycle - 1).saturating_sub(c.run.warmup_cycles);
+    (measured_done / c.measure.snapshot_every as u64) as usize
+}
+
 /// Reopens the snapshot file of an interrupted run, keeping only the frames
 /// written before the checkpoint (a frame is one per `snapshot_every`
 /// measured cycles completed).
 fn open_dump_for_resume(path: &Path, state: &RunState) -> std::io::Result<std::fs::File> {
-    let c = &state.config;
-    let measured_done = (state.next_cycle - 1).saturating_sub(c.run.warmup_cycles);
-    let frames = (measured_done / c.measure.snapshot_every as u64) as usize;
+    let frames = frames_before(state);
     let text = std::fs::read_to_string(path).unwrap_or_default();
     let keep =
         if frames == 0 { 0 } else { text.match_indices("ITEM: TIMESTEP").nth(frames).map_or(text.len(), |(k, _)| k) };

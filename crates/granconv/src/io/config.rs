@@ -136,6 +136,29 @@ pub struct MeasureConfig {
     /// Write a particle snapshot every this many measured cycles (0: none).
     #[serde(deserialize_with = "integer::signed")]
     pub snapshot_every: i64,
+    /// Snapshot file format: `lammps` (text dump, snapshots.lammpstrj) or
+    /// `gsd` (HOOMD's binary format, snapshots.gsd, single precision).
+    pub snapshot_format: SnapshotFormat,
+    /// Digits of the LAMMPS dump: `double` (every bit) or `single`.
+    pub snapshot_precision: SnapshotPrecision,
+}
+
+/// The file format of particle snapshots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SnapshotFormat {
+    #[default]
+    Lammps,
+    Gsd,
+}
+
+/// The precision of numbers in LAMMPS text snapshots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SnapshotPrecision {
+    #[default]
+    Double,
+    Single,
 }
 
 impl Default for MeasureConfig {
@@ -147,6 +170,8 @@ impl Default for MeasureConfig {
             sample_interval: 0.5,
             window_cycles: 1,
             snapshot_every: 0,
+            snapshot_format: SnapshotFormat::Lammps,
+            snapshot_precision: SnapshotPrecision::Double,
         }
     }
 }
@@ -515,6 +540,8 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("measure.sample_interval", "time between samples (≈ half a mean free time at T = 1)"),
     ("measure.window_cycles", "cycles per averaging window; run.cycles must be a multiple"),
     ("measure.snapshot_every", "cycles between particle snapshots; 0 = none"),
+    ("measure.snapshot_format", "lammps (text dump) | gsd (HOOMD, OVITO, freud)"),
+    ("measure.snapshot_precision", "double | single (digits of the lammps dump)"),
     ("engine.shell", "half-side of the neighbour shells in σ: speed only"),
 ];
 

@@ -7,7 +7,13 @@ use crate::boundary::SideWalls;
 use crate::engine::Simulation;
 use std::io::Write;
 
+/// One frame with every bit of the numbers (Rust's shortest round-trip form).
 pub fn write_frame(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
+    write_frame_with(out, sim, false)
+}
+
+/// One frame; `single`: the numbers in single precision (shorter files).
+pub fn write_frame_with(out: &mut impl Write, sim: &Simulation, single: bool) -> std::io::Result<()> {
     let p = sim.params();
     let x_bounds = if p.sides == SideWalls::Periodic { "pp" } else { "ff" };
     writeln!(out, "ITEM: TIMESTEP\n{}", sim.counters().pair_collisions)?;
@@ -19,17 +25,24 @@ pub fn write_frame(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()
     rows.sort_unstable();
     for (id, i) in rows {
         let s = sim.state_at(i, sim.time());
-        writeln!(out, "{} 1 {} {} 0 {} {} 0 0.5", id + 1, s.x, s.y, s.vx, s.vy)?;
+        if single {
+            writeln!(out, "{} 1 {} {} 0 {} {} 0 0.5", id + 1, s.x as f32, s.y as f32, s.vx as f32, s.vy as f32)?;
+        } else {
+            writeln!(out, "{} 1 {} {} 0 {} {} 0 0.5", id + 1, s.x, s.y, s.vx, s.vy)?;
+        }
     }
     Ok(())
 }
 
-/// Positions and velocities read from a LAMMPS file, in the order of the
+/// Positions and velocities read from a GSD file (`io::gsd::read_frame`) or a LAMMPS file, in the order of the
 /// atoms' ids: a dump (granconv's own `snapshots.lammpstrj`, or any dump
 /// with `x y` and `vx vy` columns; `frame` counts from 0, the last frame
 /// when None) or a data file (`Atoms` with `id type x y z`, and
 /// `Velocities` with `id vx vy vz`; no velocities: at rest). z is ignored.
 pub fn read_lammps(path: &std::path::Path, frame: Option<usize>) -> Result<Vec<crate::engine::DiskState>, String> {
+    if std::fs::read(path).is_ok_and(|b| b.len() >= 8 && b[..8] == 0x65DF_65DF_65DF_65DFu64.to_le_bytes()) {
+        return crate::io::gsd::read_frame(path, frame);
+    }
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let bad = |line: usize, what: &str| format!("{}:{line}: {what}", path.display());
     if text.contains("ITEM: ATOMS") {
