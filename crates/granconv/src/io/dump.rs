@@ -205,6 +205,54 @@ mod tests {
     }
 
     #[test]
+    fn a_data_file_written_from_a_state_reads_back_bit_for_bit() {
+        let config = crate::Config::from_toml("[system]\nn = 200\n", "t", &[]).unwrap();
+        let mut sim = Simulation::new(config.resolve().params).unwrap();
+        sim.run(crate::engine::Stop::PairCollisions(10_000), &mut ()).unwrap();
+        let states = sim.disk_states();
+        let p = sim.params();
+        let mut text = format!(
+            "granconv state\n\n{} atoms\n1 atom types\n\n0 {} xlo xhi\n0 {} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # atomic\n\n",
+            states.len(),
+            p.width,
+            p.height
+        );
+        // ids in reverse order: the reader sorts them
+        for (k, s) in states.iter().enumerate().rev() {
+            text.push_str(&format!("{} 1 {} {} 0\n", k + 1, s.x, s.y));
+        }
+        text.push_str("\nVelocities\n\n");
+        for (k, s) in states.iter().enumerate() {
+            text.push_str(&format!("{} {} {} 0\n", k + 1, s.vx, s.vy));
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("state.data");
+        std::fs::write(&path, text).unwrap();
+        let back = read_lammps(&path, None).unwrap();
+        let bits = |v: &[crate::engine::DiskState]| {
+            v.iter().map(|s| [s.x, s.y, s.vx, s.vy].map(f64::to_bits)).collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&back), bits(&states));
+    }
+
+    #[test]
+    fn single_precision_frames_hold_floats() {
+        let config = crate::Config::from_toml("[system]\nn = 100\n", "t", &[]).unwrap();
+        let sim = Simulation::new(config.resolve().params).unwrap();
+        let mut text = Vec::new();
+        write_frame_with(&mut text, &sim, true).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.lammpstrj");
+        std::fs::write(&path, &text).unwrap();
+        let single = read_lammps(&path, None).unwrap();
+        for (s, t) in single.iter().zip(sim.disk_states()) {
+            assert_eq!(s.x as f32, t.x as f32, "the single-precision value, read back exactly");
+            assert_eq!(s.vy as f32, t.vy as f32);
+            assert!((s.x - t.x).abs() < 1e-5);
+        }
+    }
+
+    #[test]
     fn a_data_file_reads_atoms_and_velocities_by_id() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("d.data");
