@@ -52,7 +52,13 @@ pub fn available() -> Option<(u64, &'static str)> {
     let cgroup = |name: &str| std::fs::read_to_string(format!("/sys/fs/cgroup/{name}")).ok();
     if let Some(max) = cgroup("memory.max").and_then(|t| t.trim().parse::<u64>().ok()) {
         let used = cgroup("memory.current").and_then(|t| t.trim().parse::<u64>().ok()).unwrap_or(0);
-        consider(Some(max.saturating_sub(used)), "the cgroup's memory limit");
+        // the page cache counts as used but is given back on demand
+        let cache = cgroup("memory.stat")
+            .and_then(|t| {
+                t.lines().find_map(|l| l.strip_prefix("inactive_file ").and_then(|v| v.trim().parse::<u64>().ok()))
+            })
+            .unwrap_or(0);
+        consider(Some(max.saturating_sub(used.saturating_sub(cache))), "the cgroup's memory limit");
     }
     best
 }
