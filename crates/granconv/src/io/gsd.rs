@@ -17,7 +17,6 @@
 //! after them, then the header is rewritten to point to those: a file cut
 //! short between two frames still reads as the frames before.
 
-use crate::boundary::SideWalls;
 use crate::engine::{DiskState, Simulation};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::Path;
@@ -109,7 +108,6 @@ impl GsdWriter {
         let step = sim.counters().pair_collisions;
         let mut types = b"disk".to_vec();
         types.push(0);
-        let _periodic = p.sides == SideWalls::Periodic;
         let chunks: [(u64, u32, u8, Vec<u8>); 11] = [
             (1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()),
             (1, 1, TYPE_UINT8, vec![2]),
