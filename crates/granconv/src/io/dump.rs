@@ -54,6 +54,16 @@ pub fn read_lammps(path: &std::path::Path, frame: Option<usize>) -> Result<Vec<c
 
 type ReadError = (usize, String);
 
+/// The frame to read of a file with `count` frames: `frame`, or the last.
+pub(crate) fn pick_frame(frame: Option<usize>, count: usize) -> Result<usize, String> {
+    match frame {
+        Some(f) if f < count => Ok(f),
+        Some(f) => Err(format!("frame {f} asked for, the file has {count} frames (0 to {})", count.saturating_sub(1))),
+        None if count > 0 => Ok(count - 1),
+        None => Err("the file has no frame".into()),
+    }
+}
+
 fn number(s: &str, line: usize) -> Result<f64, ReadError> {
     s.parse::<f64>().map_err(|_| (line, format!("`{s}` is not a number")))
 }
@@ -62,18 +72,7 @@ fn read_dump(text: &str, frame: Option<usize>) -> Result<Vec<crate::engine::Disk
     let lines: Vec<&str> = text.lines().collect();
     let starts: Vec<usize> =
         lines.iter().enumerate().filter(|(_, l)| l.starts_with("ITEM: TIMESTEP")).map(|(k, _)| k).collect();
-    let count = starts.len();
-    let pick = match frame {
-        Some(f) if f < count => f,
-        Some(f) => {
-            return Err((
-                1,
-                format!("frame {f} asked for, the file has {count} frames (0 to {})", count.saturating_sub(1)),
-            ));
-        }
-        None if count > 0 => count - 1,
-        None => return Err((1, "no frame (no `ITEM: TIMESTEP`)".into())),
-    };
+    let pick = pick_frame(frame, starts.len()).map_err(|m| (1, m))?;
     let end = starts.get(pick + 1).copied().unwrap_or(lines.len());
     let mut k = starts[pick];
     let mut n = None;

@@ -237,12 +237,7 @@ pub fn read_frame(path: &Path, frame: Option<usize>) -> Result<Vec<DiskState>, S
     let mut file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
     let (entries, names) = read_index(&mut file).map_err(fail)?;
     let frames = entries.iter().map(|e| e.frame + 1).max().unwrap_or(0) as usize;
-    let pick = match frame {
-        Some(f) if f < frames => f as u64,
-        Some(f) => return Err(fail(format!("frame {f} asked for, the file has {frames} frames"))),
-        None if frames > 0 => frames as u64 - 1,
-        None => return Err(fail("the file has no frame".into())),
-    };
+    let pick = crate::io::dump::pick_frame(frame, frames).map_err(fail)? as u64;
     // a chunk of this frame, or of frame 0 (HOOMD's defaults)
     let mut chunk = |name: &str| -> Result<Option<(Entry, Vec<u8>)>, String> {
         let Some(id) = names.iter().position(|n| n == name) else { return Ok(None) };
