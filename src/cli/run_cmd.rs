@@ -171,6 +171,9 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
             job.out.display()
         );
     }
+    for warning in config.warnings() {
+        eprintln!("warning: {warning}");
+    }
     let out = job.out.clone();
     let interrupt = interrupt_flag()?;
     let before = job.resume.as_ref().map_or(0, |s| s.engine.counters().pair_collisions);

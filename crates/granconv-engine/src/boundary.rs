@@ -9,16 +9,19 @@
 //! period W and nothing is ever hit.
 //!
 //! Adding a wall kind: one variant of [`HorizontalWall`], its root in
-//! [`HorizontalWall::time_to_hit`], its rule in [`HorizontalWall::rule`]
-//! (and [`HorizontalWall::exchanges_energy`]); the event loop needs no change.
+//! [`HorizontalWall::time_to_hit`], where a disk touches it in
+//! [`HorizontalWall::contact_height`], its rule in [`HorizontalWall::rule`]
+//! (and [`HorizontalWall::exchanges_energy`]); the event loop needs no
+//! change. The vibrating plate ([`crate::plate`]) is the worked example of
+//! a moving wall.
 
 use crate::flight::{time_to_fall, time_to_rise};
+use crate::plate::Plate;
 use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 /// What the bottom or the top wall does to a disk that reaches it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum HorizontalWall {
     /// Shear-free thermalizing wall: a new normal velocity from the
     /// flux-weighted Maxwellian at the wall temperature, the tangential
@@ -26,6 +29,9 @@ pub enum HorizontalWall {
     Thermal,
     /// Specular reflection: the normal velocity is reversed.
     Elastic,
+    /// A vibrating plate (bottom only): elastic, or with the plate's
+    /// restitution, in the plate's frame.
+    Vibrating(Plate),
 }
 
 /// Which side of the box a horizontal wall is.
@@ -38,37 +44,96 @@ pub enum Side {
 }
 
 impl HorizontalWall {
-    /// Time until a disk's centre at height `y` with vertical velocity `vy`
-    /// under gravity `g` reaches `level` (the wall's position less or plus
-    /// the disk's radius); +inf when it never does. Static walls: the
+    /// When a disk of radius `radius` whose centre is at height `y` with
+    /// vertical velocity `vy` under gravity `g`, at time `now`, touches the
+    /// wall, whose surface is at `surface` (0 for the bottom, L for the top):
+    /// `(s, true)` with s the time from now, +inf when it never does. A
+    /// moving wall may instead answer `(s, false)`: nothing happens before
+    /// s, look again then; it need not search past `horizon` (a time by
+    /// which the disk has another event). Static walls: the
     /// cancellation-free roots of the parabola ([`crate::flight`]).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub fn time_to_hit(self, side: Side, level: f64, y: f64, vy: f64, g: f64) -> f64 {
+    pub fn time_to_hit(
+        &self,
+        side: Side,
+        surface: f64,
+        radius: f64,
+        y: f64,
+        vy: f64,
+        g: f64,
+        now: f64,
+        horizon: f64,
+    ) -> (f64, bool) {
         match (self, side) {
-            (HorizontalWall::Thermal | HorizontalWall::Elastic, Side::Bottom) => time_to_fall(y - level, vy, g),
-            (HorizontalWall::Thermal | HorizontalWall::Elastic, Side::Top) => time_to_rise(level - y, vy, g),
+            (HorizontalWall::Thermal | HorizontalWall::Elastic, Side::Bottom) => {
+                (time_to_fall(y - (surface + radius), vy, g), true)
+            }
+            (HorizontalWall::Thermal | HorizontalWall::Elastic, Side::Top) => {
+                (time_to_rise(surface - radius - y, vy, g), true)
+            }
+            (HorizontalWall::Vibrating(plate), _) => plate.time_to_hit(radius, y, vy, g, now, horizon),
+        }
+    }
+
+    /// The height of a disk's centre touching the wall at time `now` (the
+    /// disk, at height `y`, is there up to round-off).
+    #[inline(always)]
+    pub fn contact_height(&self, side: Side, surface: f64, radius: f64, y: f64, now: f64) -> f64 {
+        match (self, side) {
+            (HorizontalWall::Vibrating(plate), _) => plate.contact_height(now, radius, y),
+            (_, Side::Bottom) => surface + radius,
+            (_, Side::Top) => surface - radius,
         }
     }
 
     /// The new vertical velocity of a disk arriving with `vy` (pointing into
-    /// the wall), for a disk of temperature scale `temperature / mass`.
+    /// the wall) at time `now`, for a disk of temperature scale
+    /// `temperature / mass`.
     #[inline(always)]
-    pub fn rule<R: rand::Rng>(self, side: Side, vy: f64, temperature_per_mass: f64, rng: &mut R) -> f64 {
+    pub fn rule<R: rand::Rng>(&self, side: Side, vy: f64, temperature_per_mass: f64, now: f64, rng: &mut R) -> f64 {
         match self {
             HorizontalWall::Elastic => -vy,
             HorizontalWall::Thermal => {
                 let v = thermal_normal_speed(temperature_per_mass, rng);
                 if side == Side::Bottom { v } else { -v }
             }
+            HorizontalWall::Vibrating(plate) => plate.rule(vy, now),
         }
     }
 
     /// Whether the wall gives or takes energy (booked in the ledger).
     #[inline(always)]
-    pub fn exchanges_energy(self) -> bool {
+    pub fn exchanges_energy(&self) -> bool {
         match self {
-            HorizontalWall::Thermal => true,
+            HorizontalWall::Thermal | HorizontalWall::Vibrating(_) => true,
             HorizontalWall::Elastic => false,
+        }
+    }
+
+    /// How high above its surface the wall reaches into the box (a moving
+    /// plate's stroke; 0 for static walls): where disks may start.
+    pub fn reach(&self) -> f64 {
+        match self {
+            HorizontalWall::Vibrating(plate) => plate.reach(),
+            _ => 0.0,
+        }
+    }
+
+    /// The height of the wall's surface above its rest position at time t.
+    pub fn displacement(&self, t: f64) -> f64 {
+        match self {
+            HorizontalWall::Vibrating(plate) => plate.position(t),
+            _ => 0.0,
+        }
+    }
+
+    /// The config's name of the kind.
+    pub fn name(&self) -> &'static str {
+        match self {
+            HorizontalWall::Thermal => "thermal",
+            HorizontalWall::Elastic => "elastic",
+            HorizontalWall::Vibrating(_) => "vibrating",
         }
     }
 }
@@ -83,13 +148,10 @@ pub enum SideWalls {
     Periodic,
 }
 
-/// The names the config uses (`thermal`, `elastic`, `periodic`).
+/// The names the config uses (`thermal`, `elastic`, `vibrating`, `periodic`).
 impl std::fmt::Display for HorizontalWall {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            HorizontalWall::Thermal => "thermal",
-            HorizontalWall::Elastic => "elastic",
-        })
+        f.write_str(self.name())
     }
 }
 
@@ -129,10 +191,6 @@ mod tests {
 
     #[test]
     fn wall_names_are_spelled_as_the_config_spells_them() {
-        for w in [HorizontalWall::Thermal, HorizontalWall::Elastic] {
-            let toml = serde_json::to_string(&w).unwrap();
-            assert_eq!(toml, format!("\"{w}\""));
-        }
         for w in [SideWalls::Elastic, SideWalls::Periodic] {
             assert_eq!(serde_json::to_string(&w).unwrap(), format!("\"{w}\""));
         }

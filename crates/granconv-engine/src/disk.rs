@@ -86,4 +86,7 @@ pub(crate) const EV_BOTTOM: u32 = u32::MAX - 1;
 pub(crate) const EV_TOP: u32 = u32::MAX - 2;
 pub(crate) const EV_LEFT: u32 = u32::MAX - 3;
 pub(crate) const EV_RIGHT: u32 = u32::MAX - 4;
+/// Not a collision: a moving wall asked to be looked at again (the disk is
+/// re-predicted, nothing else happens).
+pub(crate) const EV_RECHECK: u32 = u32::MAX - 5;
 pub(crate) const EV_NONE: u32 = u32::MAX;

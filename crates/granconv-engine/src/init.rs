@@ -119,14 +119,18 @@ pub fn given_disks<K: ParticleKind>(p: &Params, kind: &K, states: &[DiskState]) 
     // overlapping by round-off at once, if approaching)
     const ROUNDING: f64 = 1e-5;
     let mut states = states.to_vec();
+    // a moving plate's surface at t = 0
+    let floor = p.bottom.displacement(0.0);
     for (id, s) in states.iter_mut().enumerate() {
         if ![s.x, s.y, s.vx, s.vy].iter().all(|v| v.is_finite()) {
             return Err(InitError::NotFinite { id });
         }
         let r = kind.radius(id);
         let (x_lo, x_hi) = if periodic { (0.0, p.width) } else { (r, p.width - r) };
-        let outside =
-            s.x < x_lo - ROUNDING || s.x > x_hi + ROUNDING || s.y < r - ROUNDING || s.y > p.height - r + ROUNDING;
+        let outside = s.x < x_lo - ROUNDING
+            || s.x > x_hi + ROUNDING
+            || s.y < floor + r - ROUNDING
+            || s.y > p.height - r + ROUNDING;
         if outside {
             return Err(InitError::Outside { id, x: s.x, y: s.y, width: p.width, height: p.height });
         }
@@ -142,7 +146,7 @@ pub fn given_disks<K: ParticleKind>(p: &Params, kind: &K, states: &[DiskState]) 
         } else {
             s.x = s.x.clamp(x_lo, x_hi);
         }
-        s.y = s.y.clamp(r, p.height - r);
+        s.y = s.y.clamp(floor + r, p.height - r);
     }
     let states = &states[..];
     // overlaps, on a grid of cells at least one largest diameter wide
@@ -224,7 +228,7 @@ fn x_range(p: &Params, radius: f64) -> (f64, f64) {
 fn random_positions<R: rand::Rng>(p: &Params, diameter: f64, rng: &mut R) -> Option<Vec<[f64; 2]>> {
     let radius = 0.5 * diameter;
     let (x0, x1) = x_range(p, radius);
-    let (y0, y1) = (radius, p.height - radius);
+    let (y0, y1) = (p.bottom.reach() + radius, p.height - radius);
     if x1 <= x0 || y1 < y0 {
         return None;
     }
@@ -303,7 +307,8 @@ fn lattice_sites(p: &Params, radius: f64, spacing: f64) -> Vec<[f64; 2]> {
     let row_height = spacing * 3f64.sqrt() / 2.0;
     let (x0, x1) = x_range(p, radius);
     let periodic = p.sides == SideWalls::Periodic;
-    let (y0, y1) = (radius, p.height - radius);
+    // above the highest point a moving plate reaches
+    let (y0, y1) = (p.bottom.reach() + radius, p.height - radius);
     let mut sites = Vec::new();
     if y1 >= y0 && x1 > x0 {
         let rows = ((y1 - y0) / row_height).floor() as usize + 1;

@@ -28,6 +28,7 @@
 //! - [`calendar`]: the bucket-queue event calendar;
 //! - [`flight`]: free flight under gravity and its cancellation-free roots;
 //! - [`boundary`]: wall kinds (their roots and rules) and the lateral boundary condition;
+//!   [`plate`]: the vibrating base's motion, exact contact times and rule;
 //! - [`kind`]: radius and mass per disk ([`Monodisperse`] costs nothing);
 //! - [`collision`]: the pair rule; [`ledger`]: the energy ledger and counters;
 //! - [`observer`]: what a run measures is told of samples, wall hits, windows.
@@ -42,6 +43,7 @@ pub mod kind;
 pub mod ledger;
 pub mod neighbors;
 pub mod observer;
+pub mod plate;
 mod shells;
 pub mod simulation;
 pub mod state;

@@ -8,6 +8,7 @@
 //! along a Z-order curve of their shell cells, so that disks near in space
 //! are near in memory.
 
+use crate::disk::EV_RECHECK;
 use crate::flight::{time_to_fall, time_to_leave_linear, time_to_rise};
 use crate::kind::ParticleKind;
 use crate::simulation::Simulation;
@@ -59,6 +60,9 @@ impl<K: ParticleKind> Simulation<K> {
         self.grid.insert(i, cell, c32[0], c32[1]);
         if !self.params.pair_collisions {
             self.predict_shell(i);
+            if self.state.disks.events[i].wall_kind == EV_RECHECK {
+                self.predict_walls(i);
+            }
             self.schedule(i);
             return;
         }
@@ -72,6 +76,10 @@ impl<K: ParticleKind> Simulation<K> {
         self.link_neighbors(i, cell, c);
         self.predict_shell(i);
         self.predict_new_pairs(i, epoch);
+        if self.state.disks.events[i].wall_kind == EV_RECHECK {
+            // a moving wall's search ended at the old horizon
+            self.predict_walls(i);
+        }
         self.schedule(i);
     }
 

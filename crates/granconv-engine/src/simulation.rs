@@ -22,7 +22,9 @@
 use crate::boundary::{HorizontalWall, Side, SideWalls, Wall};
 use crate::calendar::Calendar;
 use crate::collision::{Contact, normal_impulse, reduced_mass};
-use crate::disk::{Disk, DiskState, EV_BOTTOM, EV_LEFT, EV_NONE, EV_RIGHT, EV_TOP, EventCache, PX_UNIT, px_to_fixed};
+use crate::disk::{
+    Disk, DiskState, EV_BOTTOM, EV_LEFT, EV_NONE, EV_RECHECK, EV_RIGHT, EV_TOP, EventCache, PX_UNIT, px_to_fixed,
+};
 use crate::flight::{pair_collision_candidate, time_to_leave_linear};
 use crate::init::{self, InitError};
 use crate::kind::{Monodisperse, ParticleKind};
@@ -461,17 +463,19 @@ impl<K: ParticleKind> Simulation<K> {
     }
 
     fn hit_horizontal_wall<O: Observer<K>>(&mut self, i: usize, side: Side, observer: &mut O) {
-        let (kind, level) = match side {
-            Side::Bottom => (self.params.bottom, self.kind().radius(i)),
-            Side::Top => (self.params.top, self.params.height - self.kind().radius(i)),
+        let (kind, surface) = match side {
+            Side::Bottom => (self.params.bottom, 0.0),
+            Side::Top => (self.params.top, self.params.height),
         };
+        let r = self.kind().radius(i);
         let m = self.kind().mass(i);
         let temperature = self.params.wall_temperature * self.kind().inverse_mass(i);
         let vx = self.vx(i);
+        let now = self.state.now;
         let d = &mut self.state.disks.disks[i];
-        d.y = level;
+        d.y = kind.contact_height(side, surface, r, d.y, now);
         let before = d.vy;
-        let after = kind.rule(side, before, temperature, &mut self.state.rng);
+        let after = kind.rule(side, before, temperature, now, &mut self.state.rng);
         d.vy = after;
         d.count = d.count.wrapping_add(1);
         let wall = if side == Side::Bottom { Wall::Bottom } else { Wall::Top };
@@ -582,9 +586,9 @@ impl<K: ParticleKind> Simulation<K> {
     /// Finds all of disk i's candidate events (disk i must be at the
     /// current time) and schedules the earliest.
     pub(crate) fn predict(&mut self, i: usize) {
-        self.predict_walls(i);
         self.predict_shell(i);
         self.predict_pairs(i);
+        self.predict_walls(i);
         self.schedule(i);
     }
 
@@ -603,19 +607,25 @@ impl<K: ParticleKind> Simulation<K> {
         self.calendar.rebuild();
     }
 
-    /// The next wall hit: bottom and top by their kinds' roots, sides linear.
-    fn predict_walls(&mut self, i: usize) {
+    /// The next wall hit: bottom and top by their kinds' roots, sides
+    /// linear. A moving wall may answer with a time to look again instead
+    /// (`EV_RECHECK`); it need not search past the disk's pair and shell
+    /// events, which are predicted first.
+    pub(crate) fn predict_walls(&mut self, i: usize) {
         let d = *self.disk(i);
         let vx = self.vx(i);
         let r = self.kind().radius(i);
+        let now = self.state.now;
+        let e = &self.state.disks.events[i];
+        let horizon = e.pair.min(e.shell) - now;
         let p = &self.params;
         let g = p.gravity;
-        let mut best_t = p.bottom.time_to_hit(Side::Bottom, r, d.y, d.vy, g);
-        let mut best = EV_BOTTOM;
-        let t_top = p.top.time_to_hit(Side::Top, p.height - r, d.y, d.vy, g);
+        let (mut best_t, hit) = p.bottom.time_to_hit(Side::Bottom, 0.0, r, d.y, d.vy, g, now, horizon);
+        let mut best = if hit { EV_BOTTOM } else { EV_RECHECK };
+        let (t_top, hit) = p.top.time_to_hit(Side::Top, p.height, r, d.y, d.vy, g, now, horizon);
         if t_top < best_t {
             best_t = t_top;
-            best = EV_TOP;
+            best = if hit { EV_TOP } else { EV_RECHECK };
         }
         if !self.periodic {
             let t = time_to_leave_linear(d.x, vx, r, p.width - r);
@@ -625,7 +635,13 @@ impl<K: ParticleKind> Simulation<K> {
             }
         }
         let e = &mut self.state.disks.events[i];
-        e.wall = self.state.now + best_t;
+        let mut at = now + best_t;
+        if best == EV_RECHECK && at <= now + horizon {
+            // a search cut at the horizon looks again just after the disk's
+            // next event, which re-predicts it anyway: never a tie with it
+            at = (now + horizon).next_up();
+        }
+        e.wall = at;
         e.wall_kind = best;
     }
 

@@ -146,6 +146,25 @@ pub struct EnergyReport {
     pub ledger_error: f64,
 }
 
+/// What summary.json says of a vibrating base (docs/MODEL.md, "The
+/// vibrating base").
+#[derive(Clone, Debug, Serialize)]
+pub struct PlateReport {
+    pub waveform: String,
+    pub amplitude: f64,
+    pub frequency: f64,
+    /// Γ = Aω²/g.
+    pub gamma: f64,
+    /// S = A²ω²/(gσ).
+    pub shaking_strength: f64,
+    /// ⟨V²⟩ of the plate over a period.
+    pub mean_square_velocity: f64,
+    /// Energy the plate gave the disks, per unit length and time, over
+    /// the measured cycles (the same number as heat_flux_base).
+    pub power_per_length: f64,
+    pub power_per_length_err: f64,
+}
+
 /// Everything a run reports (summary.json).
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -178,6 +197,9 @@ pub struct Summary {
     pub min_distance: f64,
     /// Mean kinetic temperature over the measured cycles, at uniform times.
     pub temperature: f64,
+    /// The vibrating base's numbers (absent for other bases).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plate: Option<PlateReport>,
     #[serde(flatten)]
     pub measured: MeasuredScalars,
     /// The resolved config the run used.
@@ -464,6 +486,16 @@ pub fn execute_start<O: Observer>(
         momentum_x: sim.momentum_x(),
         min_distance: sim.min_distance(),
         temperature: measurements.kinetic_temperature,
+        plate: config.walls.plate().map(|p| PlateReport {
+            waveform: p.waveform.to_string(),
+            amplitude: p.amplitude,
+            frequency: p.frequency,
+            gamma: p.gamma(params.gravity),
+            shaking_strength: p.shaking_strength(params.gravity),
+            mean_square_velocity: p.mean_square_velocity(),
+            power_per_length: measurements.heat_flux_base.mean,
+            power_per_length_err: measurements.heat_flux_base.err,
+        }),
         measured: MeasuredScalars::of(&measurements, config.walls.sides == crate::boundary::SideWalls::Periodic),
         config: config.clone(),
     };

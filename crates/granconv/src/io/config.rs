@@ -6,6 +6,7 @@
 use crate::boundary::{HorizontalWall, SideWalls};
 use crate::collision::restitution_from_q;
 use crate::engine::Params;
+use crate::engine::plate::{Plate, Waveform};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::path::Path;
@@ -44,20 +45,84 @@ impl Default for SystemConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WallsConfig {
-    pub bottom: HorizontalWall,
-    pub top: HorizontalWall,
+    pub bottom: WallKind,
+    pub top: WallKind,
     pub sides: SideWalls,
     /// Temperature of the thermal walls (and of the initial velocities).
     pub temperature: f64,
+    /// The vibrating base (`bottom = "vibrating"` only): amplitude A in σ
+    /// (the plate moves between 0 and 2A).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub amplitude: Option<f64>,
+    /// Frequency f per unit time (ω = 2πf).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub frequency: Option<f64>,
+    /// `sine` (default) or `sawtooth`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub waveform: Option<Waveform>,
+    /// φ in radians (default 0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phase: Option<f64>,
+    /// Normal restitution in the plate's frame (default 1: elastic).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plate_restitution: Option<f64>,
+}
+
+/// The kinds of horizontal wall a config names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum WallKind {
+    Thermal,
+    Elastic,
+    /// A vibrating plate (bottom only; `walls.amplitude`, `walls.frequency`).
+    Vibrating,
+}
+
+impl fmt::Display for WallKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            WallKind::Thermal => "thermal",
+            WallKind::Elastic => "elastic",
+            WallKind::Vibrating => "vibrating",
+        })
+    }
 }
 
 impl Default for WallsConfig {
     fn default() -> Self {
         WallsConfig {
-            bottom: HorizontalWall::Thermal,
-            top: HorizontalWall::Elastic,
+            bottom: WallKind::Thermal,
+            top: WallKind::Elastic,
             sides: SideWalls::Elastic,
             temperature: 1.0,
+            amplitude: None,
+            frequency: None,
+            waveform: None,
+            phase: None,
+            plate_restitution: None,
+        }
+    }
+}
+
+impl WallsConfig {
+    /// The vibrating plate, when the bottom is one (defaults filled in).
+    pub fn plate(&self) -> Option<Plate> {
+        (self.bottom == WallKind::Vibrating).then(|| Plate {
+            amplitude: self.amplitude.unwrap_or(0.0),
+            frequency: self.frequency.unwrap_or(0.0),
+            phase: self.phase.unwrap_or(0.0),
+            waveform: self.waveform.unwrap_or(Waveform::Sine),
+            restitution: self.plate_restitution.unwrap_or(1.0),
+        })
+    }
+
+    fn wall(&self, kind: WallKind) -> HorizontalWall {
+        match kind {
+            WallKind::Thermal => HorizontalWall::Thermal,
+            WallKind::Elastic => HorizontalWall::Elastic,
+            WallKind::Vibrating => {
+                HorizontalWall::Vibrating(self.plate().expect("validated: only the bottom vibrates"))
+            }
         }
     }
 }
@@ -280,6 +345,12 @@ impl Config {
         if self.collisions.q.is_none() && self.collisions.qn.is_none() {
             self.collisions.qn = Some(DEFAULT_QN);
         }
+        if let Some(plate) = self.walls.plate() {
+            let w = &mut self.walls;
+            w.waveform = Some(plate.waveform);
+            w.phase = Some(plate.phase);
+            w.plate_restitution = Some(plate.restitution);
+        }
         self
     }
 
@@ -368,8 +439,8 @@ impl Config {
             height,
             gravity: self.system.froude * self.walls.temperature / height,
             restitution: restitution_from_q(q),
-            bottom: self.walls.bottom,
-            top: self.walls.top,
+            bottom: self.walls.wall(self.walls.bottom),
+            top: self.walls.wall(self.walls.top),
             sides: self.walls.sides,
             wall_temperature: self.walls.temperature,
             pair_collisions: self.collisions.pairs,
@@ -413,6 +484,7 @@ impl Config {
         if self.walls.temperature <= 0.0 {
             return bad("walls.temperature", format!("must be positive (got {})", self.walls.temperature));
         }
+        self.validate_plate()?;
         let c = &self.collisions;
         if c.q.is_some() && c.qn.is_some() {
             return bad("collisions.q", "give one of collisions.q and collisions.qn, not both".into());
@@ -514,6 +586,115 @@ impl Config {
     }
 }
 
+impl Config {
+    /// The vibrating base's keys: present exactly when the bottom vibrates,
+    /// each in its range, and a plate that leaves the disks room.
+    fn validate_plate(&self) -> Result<(), ConfigError> {
+        let bad = |key: &str, message: String| Err(ConfigError { origin: String::new(), key: key.into(), message });
+        let w = &self.walls;
+        if w.top == WallKind::Vibrating {
+            return bad("walls.top", "only the bottom can vibrate: use thermal or elastic".into());
+        }
+        let plate_keys = [
+            ("walls.amplitude", w.amplitude.is_some()),
+            ("walls.frequency", w.frequency.is_some()),
+            ("walls.waveform", w.waveform.is_some()),
+            ("walls.phase", w.phase.is_some()),
+            ("walls.plate_restitution", w.plate_restitution.is_some()),
+        ];
+        let Some(plate) = w.plate() else {
+            if let Some((key, _)) = plate_keys.iter().find(|k| k.1) {
+                return bad(
+                    key,
+                    format!("is a key of the vibrating base: set walls.bottom = \"vibrating\" (it is {})", w.bottom),
+                );
+            }
+            return Ok(());
+        };
+        for (key, value) in [("walls.amplitude", w.amplitude), ("walls.frequency", w.frequency)] {
+            match value {
+                None => {
+                    return bad(
+                        key,
+                        "the vibrating base needs it (walls.amplitude in σ, walls.frequency per unit time)".into(),
+                    );
+                }
+                Some(v) if !v.is_finite() => return bad(key, format!("must be a finite number (got {v})")),
+                Some(v) if v <= 0.0 => return bad(key, format!("must be positive (got {v})")),
+                _ => {}
+            }
+        }
+        if !plate.phase.is_finite() {
+            return bad("walls.phase", format!("must be a finite number (got {})", plate.phase));
+        }
+        if !(plate.restitution > 0.0 && plate.restitution <= 1.0) {
+            return bad("walls.plate_restitution", format!("must be in (0, 1] (got {})", plate.restitution));
+        }
+        let h = self.height();
+        if plate.reach() > 0.25 * h {
+            return bad(
+                "walls.amplitude",
+                format!(
+                    "the plate's stroke 2A = {:.4} reaches more than a quarter of the box height {h:.3}: the disks start above it",
+                    plate.reach()
+                ),
+            );
+        }
+        // the disks start above the plate's stroke: that strip must leave room
+        let free = (h - plate.reach()) * self.width();
+        let fraction = self.system.n as f64 * std::f64::consts::PI / 4.0 / free;
+        if fraction > 0.85 {
+            return bad(
+                "walls.amplitude",
+                format!(
+                    "the disks cannot start above the plate's stroke 2A = {:.4}: they would fill {fraction:.3} of the rest of the box",
+                    plate.reach()
+                ),
+            );
+        }
+        Ok(())
+    }
+
+    /// What is allowed but probably not meant, one line each naming its key.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out = vec![];
+        if let Some(plate) = self.walls.plate() {
+            let g = self.resolve().params.gravity;
+            let v = 2.0 * plate.amplitude * plate.omega();
+            if g == 0.0 {
+                out.push(
+                    "`walls.bottom`: a vibrating base without gravity drives a gas that only pair collisions cool"
+                        .into(),
+                );
+            } else {
+                if plate.gamma(g) < 1.0 {
+                    out.push(format!(
+                        "`walls.frequency`: Γ = Aω²/g = {:.3} < 1: the plate cannot lift a disk resting on it; only moving disks gain energy",
+                        plate.gamma(g)
+                    ));
+                }
+                // where gravity confines the gas (Fr ≥ 1: thermal height ≤ L),
+                // a plate that throws a resting disk over the lid does not
+                let throw = v * v / (2.0 * g);
+                if self.system.froude >= 1.0 && throw > self.height() {
+                    out.push(format!(
+                        "`walls.frequency`: Γ = {:.3}: the plate throws a disk at rest {throw:.1} σ high, above the lid at {:.1} σ: the lid, not gravity, holds the gas",
+                        plate.gamma(g),
+                        self.height()
+                    ));
+                }
+            }
+            if plate.restitution < 1.0 && g > 0.0 && plate.gamma(g) < 1.0 {
+                out.push(format!(
+                    "`walls.plate_restitution`: below 1 with Γ = {:.3} < 1 a disk that comes to rest on the plate stays there, hopping at the minimum separation speed (one event per hop)",
+                    plate.gamma(g)
+                ));
+            }
+        }
+        out
+    }
+}
+
 /// One comment per key: what `granconv config` prints beside each value
 /// (and the README's config block, which a test keeps equal to it).
 pub const KEY_DOCS: &[(&str, &str)] = &[
@@ -521,10 +702,15 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("system.area_fraction", "N π σ² / (4 W L)"),
     ("system.aspect_ratio", "W / L"),
     ("system.froude", "Fr = m g L / T_base; 0 = no gravity"),
-    ("walls.bottom", "thermal | elastic"),
+    ("walls.bottom", "thermal | elastic | vibrating"),
     ("walls.top", "elastic | thermal"),
     ("walls.sides", "elastic | periodic"),
     ("walls.temperature", "of the thermal walls and the initial Maxwellian"),
+    ("walls.amplitude", "vibrating base: A in σ (the plate moves in [0, 2A])"),
+    ("walls.frequency", "vibrating base: f per unit time, ω = 2πf"),
+    ("walls.waveform", "vibrating base: sine | sawtooth"),
+    ("walls.phase", "vibrating base: φ in radians"),
+    ("walls.plate_restitution", "vibrating base: restitution in the plate's frame"),
     ("collisions.qn", "q·N; or q = 0.0087 (give one of the two); r = 1 - 2q"),
     ("collisions.q", "q; or qn = q·N (give one of the two); r = 1 - 2q"),
     ("collisions.pairs", "false: ideal gas, disks do not collide"),
