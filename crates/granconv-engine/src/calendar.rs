@@ -131,6 +131,10 @@ impl Calendar {
             if self.current >= self.base + nb {
                 self.base = self.current;
                 self.spill_overflow();
+                // an overflow entry that is due now went to the heap
+                if !self.heap.is_empty() {
+                    return true;
+                }
             }
             let slot = (self.current % nb) as usize;
             if !self.ring[slot].is_empty() {
@@ -212,6 +216,24 @@ impl Calendar {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_overflow_entry_that_falls_due_as_the_ring_turns_is_not_lost() {
+        // one particle, a ring of 16 one-unit buckets from the rebuild at
+        // t = 0: an event 16 units ahead waits in the overflow, and comes
+        // due exactly when the ring turns over
+        let mut cal = Calendar::new(1);
+        cal.set(0, 0.0);
+        cal.rebuild();
+        assert_eq!(cal.peek_next(), (0.0, 0));
+        cal.set(0, 16.5);
+        assert_eq!(cal.peek_next(), (16.5, 0));
+        for k in 1..200 {
+            let t = 16.5 + 7.3 * k as f64;
+            cal.set(0, t);
+            assert_eq!(cal.peek_next(), (t, 0), "step {k}");
+        }
+    }
 
     fn brute_min(times: &[f64]) -> (f64, usize) {
         let mut best = (f64::INFINITY, 0);
