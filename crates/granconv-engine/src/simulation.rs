@@ -617,7 +617,8 @@ impl<K: ParticleKind> Simulation<K> {
         let r = self.kind().radius(i);
         let now = self.state.now;
         let e = &self.state.disks.events[i];
-        let horizon = e.pair.min(e.shell) - now;
+        let next_event = e.pair.min(e.shell);
+        let horizon = next_event - now;
         let p = &self.params;
         let g = p.gravity;
         let (mut best_t, hit) = p.bottom.time_to_hit(Side::Bottom, 0.0, r, d.y, d.vy, g, now, horizon);
@@ -636,10 +637,13 @@ impl<K: ParticleKind> Simulation<K> {
         }
         let e = &mut self.state.disks.events[i];
         let mut at = now + best_t;
-        if best == EV_RECHECK && at <= now + horizon {
+        if best == EV_RECHECK
+            && next_event.is_finite()
+            && (at - next_event).abs() <= 4.0 * f64::EPSILON * next_event.abs()
+        {
             // a search cut at the horizon looks again just after the disk's
             // next event, which re-predicts it anyway: never a tie with it
-            at = (now + horizon).next_up();
+            at = next_event.next_up();
         }
         e.wall = at;
         e.wall_kind = best;
