@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::Duration;
 
-const CASES: [&str; 4] = ["box", "channel", "ideal", "tc"];
+const CASES: [&str; 5] = ["box", "channel", "ideal", "tc", "vibrating"];
 const TIMINGS: [&str; 3] = ["cpu_seconds", "wall_seconds", "collisions_per_second"];
 const PLAIN_FILES: [&str; 4] = ["windows.csv", "profiles.csv", "fields.vti", "snapshots.lammpstrj"];
 

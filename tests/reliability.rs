@@ -345,3 +345,46 @@ fn a_run_started_from_another_runs_state_continues_its_disks_and_keeps_the_ledge
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_run_on_a_vibrating_base_extended_equals_the_longer_run_bit_for_bit() {
+    // the checkpoint holds the plate's look-again events like any other
+    let tmp = tempfile::tempdir().unwrap();
+    let (long, short) = (tmp.path().join("long"), tmp.path().join("short"));
+    let run = |dir: &Path, cycles: &str| {
+        let set = format!("run.cycles={cycles}");
+        let r = granconv(&[
+            "run",
+            "--out",
+            dir.to_str().unwrap(),
+            "--set",
+            &set,
+            "--set",
+            "system.n=500",
+            "--set",
+            "run.cycle=50",
+            "--set",
+            "run.warmup_cycles=2",
+            "--set",
+            "walls.bottom=vibrating",
+            "--set",
+            "walls.amplitude=0.05",
+            "--set",
+            "walls.frequency=1.5",
+            "--set",
+            "walls.waveform=sawtooth",
+            "--set",
+            "measure.snapshot_every=3",
+            "--set",
+            "measure.grid=[8, 8]",
+            "-q",
+            "--no-plots",
+        ]);
+        assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    };
+    run(&long, "8");
+    run(&short, "3");
+    let r = granconv(&["run", "--resume", short.to_str().unwrap(), "--cycles", "8", "-q", "--no-plots"]);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    same_files(&long, &short);
+}

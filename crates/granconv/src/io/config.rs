@@ -983,4 +983,59 @@ mod tests {
         assert_eq!(e.key, "walls.sides");
         assert!(e.message.contains("periodic"), "{e}");
     }
+
+    #[test]
+    fn a_vibrating_base_is_checked_key_by_key() {
+        let vib = |extra: &[&str]| {
+            let mut sets = vec!["walls.bottom=vibrating".to_string()];
+            sets.extend(extra.iter().map(|s| s.to_string()));
+            Config::from_toml("", "", &sets)
+        };
+        let ok = vib(&["walls.amplitude=0.05", "walls.frequency=2"]).unwrap();
+        // the defaults are written out, so config.toml names every value used
+        assert_eq!(
+            (ok.walls.waveform, ok.walls.phase, ok.walls.plate_restitution),
+            (Some(Waveform::Sine), Some(0.0), Some(1.0))
+        );
+        assert!(ok.to_toml().contains("waveform = \"sine\""));
+        match ok.resolve().params.bottom {
+            HorizontalWall::Vibrating(p) => assert_eq!((p.amplitude, p.frequency), (0.05, 2.0)),
+            other => panic!("{other:?}"),
+        }
+        for (extra, key, words) in [
+            (&["walls.frequency=2"][..], "walls.amplitude", "needs it"),
+            (&["walls.amplitude=0.05"][..], "walls.frequency", "needs it"),
+            (&["walls.amplitude=0", "walls.frequency=2"][..], "walls.amplitude", "positive"),
+            (&["walls.amplitude=0.05", "walls.frequency=-1"][..], "walls.frequency", "positive"),
+            (
+                &["walls.amplitude=0.05", "walls.frequency=2", "walls.plate_restitution=1.5"][..],
+                "walls.plate_restitution",
+                "(0, 1]",
+            ),
+            (&["walls.amplitude=0.05", "walls.frequency=2", "walls.waveform=square"][..], "walls.waveform", "sawtooth"),
+            (&["walls.amplitude=30", "walls.frequency=2"][..], "walls.amplitude", "quarter of the box"),
+            (
+                &["walls.amplitude=5", "walls.frequency=2", "system.area_fraction=0.8"][..],
+                "walls.amplitude",
+                "cannot start above",
+            ),
+        ] {
+            let e = vib(extra).unwrap_err();
+            assert_eq!(e.key, key, "{extra:?}: {e}");
+            assert!(e.message.contains(words), "{extra:?}: {e}");
+        }
+        let e = Config::from_toml("", "", &["walls.amplitude=0.05".into()]).unwrap_err();
+        assert_eq!(e.key, "walls.amplitude");
+        assert!(e.message.contains("vibrating"), "{e}");
+        let e = Config::from_toml("", "", &["walls.top=vibrating".into()]).unwrap_err();
+        assert_eq!(e.key, "walls.top");
+        // allowed but flagged: a plate too weak to lift a resting disk
+        let weak = vib(&["walls.amplitude=0.001", "walls.frequency=0.1"]).unwrap();
+        assert!(
+            weak.warnings().iter().any(|w| w.contains("Γ") && w.contains("walls.frequency")),
+            "{:?}",
+            weak.warnings()
+        );
+        assert!(ok.warnings().is_empty(), "{:?}", ok.warnings());
+    }
 }

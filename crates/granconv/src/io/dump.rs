@@ -3,7 +3,7 @@
 //! disk number of the initial state as the id, the pair collision count as
 //! the timestep.
 
-use crate::boundary::SideWalls;
+use crate::boundary::{HorizontalWall, SideWalls};
 use crate::engine::Simulation;
 use std::io::Write;
 
@@ -18,6 +18,10 @@ pub fn write_frame_with(out: &mut impl Write, sim: &Simulation, single: bool) ->
     let x_bounds = if p.sides == SideWalls::Periodic { "pp" } else { "ff" };
     writeln!(out, "ITEM: TIMESTEP\n{}", sim.counters().pair_collisions)?;
     writeln!(out, "ITEM: TIME\n{}", sim.time())?;
+    if let HorizontalWall::Vibrating(plate) = p.bottom {
+        // the plate's height y_p (OVITO and granconv's reader skip the section)
+        writeln!(out, "ITEM: PLATE POSITION\n{}", plate.position(sim.time()))?;
+    }
     writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", sim.n())?;
     writeln!(out, "ITEM: BOX BOUNDS {x_bounds} ff pp\n0 {}\n0 {}\n-0.5 0.5", p.width, p.height)?;
     writeln!(out, "ITEM: ATOMS id type x y z vx vy vz radius")?;
@@ -180,6 +184,24 @@ fn by_id(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_vibrating_base_puts_the_plate_position_in_each_frame_and_frames_still_read_back() {
+        let sets = ["walls.bottom=vibrating".to_string(), "walls.amplitude=0.1".into(), "walls.frequency=0.7".into()];
+        let config = crate::Config::from_toml("[system]\nn = 300\n", "t", &sets).unwrap();
+        let mut sim = Simulation::new(config.resolve().params).unwrap();
+        sim.run(crate::engine::Stop::PairCollisions(5_000), &mut ()).unwrap();
+        let mut text = Vec::new();
+        write_frame(&mut text, &sim).unwrap();
+        let text = String::from_utf8(text).unwrap();
+        let y = sim.params().bottom.displacement(sim.time());
+        assert!(text.contains(&format!("ITEM: PLATE POSITION\n{y}\n")), "{}", &text[..200]);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.lammpstrj");
+        std::fs::write(&path, &text).unwrap();
+        let back = read_lammps(&path, None).unwrap();
+        assert_eq!(back[7].x.to_bits(), sim.disk_states()[7].x.to_bits());
+    }
 
     #[test]
     fn a_snapshot_frame_reads_back_bit_for_bit() {

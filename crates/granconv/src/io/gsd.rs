@@ -10,13 +10,16 @@
 //! (W, L, 1, 0, 0, 0), `particles/N`, `particles/position` and
 //! `particles/velocity` (float32, N × 3, z = 0, positions relative to the
 //! box centre as HOOMD's are), `particles/diameter`, `particles/typeid`,
-//! `particles/types`, and `log/time` (the simulation time, float64).
+//! `particles/types`, and `log/time` (the simulation time, float64); with
+//! a vibrating base also `log/plate_position` (the plate's height y_p,
+//! float64, which OVITO shows as a global attribute).
 //! Particles are in the order of their initial numbers (ids).
 //!
 //! A frame is appended as its data chunks, then a new index and name list
 //! after them, then the header is rewritten to point to those: a file cut
 //! short between two frames still reads as the frames before.
 
+use crate::boundary::HorizontalWall;
 use crate::engine::{DiskState, Simulation};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::Path;
@@ -34,7 +37,7 @@ const TYPE_FLOAT: u8 = 9;
 const TYPE_DOUBLE: u8 = 10;
 
 /// The chunk names, in the order of their ids.
-const NAMES: [&str; 11] = [
+const NAMES: [&str; 12] = [
     "configuration/step",
     "configuration/dimensions",
     "configuration/box",
@@ -46,6 +49,7 @@ const NAMES: [&str; 11] = [
     "particles/types",
     "log/time",
     "log/pair_collisions",
+    "log/plate_position",
 ];
 
 #[derive(Clone, Copy, Debug)]
@@ -108,7 +112,7 @@ impl GsdWriter {
         let step = sim.counters().pair_collisions;
         let mut types = b"disk".to_vec();
         types.push(0);
-        let chunks: [(u64, u32, u8, Vec<u8>); 11] = [
+        let mut chunks: Vec<(u64, u32, u8, Vec<u8>)> = vec![
             (1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()),
             (1, 1, TYPE_UINT8, vec![2]),
             (6, 1, TYPE_FLOAT, floats(&[p.width as f32, p.height as f32, 1.0, 0.0, 0.0, 0.0])),
@@ -121,6 +125,9 @@ impl GsdWriter {
             (1, 1, TYPE_DOUBLE, sim.time().to_le_bytes().to_vec()),
             (1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()),
         ];
+        if let HorizontalWall::Vibrating(plate) = p.bottom {
+            chunks.push((1, 1, TYPE_DOUBLE, plate.position(sim.time()).to_le_bytes().to_vec()));
+        }
         let mut at = self.file.seek(SeekFrom::End(0))?;
         for (id, (rows, columns, kind, bytes)) in chunks.into_iter().enumerate() {
             self.file.write_all(&bytes)?;
@@ -295,6 +302,34 @@ pub fn read_frame(path: &Path, frame: Option<usize>) -> Result<Vec<DiskState>, S
 mod tests {
     use super::*;
     use crate::engine::Stop;
+
+    #[test]
+    fn a_vibrating_base_writes_the_plate_position_in_each_frame() {
+        let sets = ["walls.bottom=vibrating".to_string(), "walls.amplitude=0.1".into(), "walls.frequency=0.7".into()];
+        let config = crate::Config::from_toml("[system]\nn = 300\n", "t", &sets).unwrap();
+        let mut sim = Simulation::new(config.resolve().params).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.gsd");
+        let mut w = GsdWriter::create(&path).unwrap();
+        let mut expected = vec![];
+        for k in 1..=2 {
+            sim.run(Stop::PairCollisions(k * 5_000), &mut ()).unwrap();
+            w.frame(&sim).unwrap();
+            expected.push(sim.params().bottom.displacement(sim.time()));
+        }
+        drop(w);
+        let mut file = std::fs::File::open(&path).unwrap();
+        let (entries, names) = read_index(&mut file).unwrap();
+        let id = names.iter().position(|n| n == "log/plate_position").unwrap();
+        for (frame, y) in expected.iter().enumerate() {
+            let e = entries.iter().find(|e| e.id as usize == id && e.frame == frame as u64).unwrap();
+            let mut b = [0u8; 8];
+            file.seek(SeekFrom::Start(e.location as u64)).unwrap();
+            file.read_exact(&mut b).unwrap();
+            assert_eq!(f64::from_le_bytes(b), *y);
+            assert!(*y > 0.0 && *y <= 0.2);
+        }
+    }
 
     #[test]
     fn frames_read_back_in_single_precision_and_a_reopened_file_keeps_its_first_frames() {

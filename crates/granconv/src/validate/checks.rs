@@ -18,15 +18,15 @@ fn sets(items: &[&str]) -> Vec<String> {
     items.iter().map(|s| s.to_string()).collect()
 }
 
-fn points(label: &str, data: Vec<(f64, f64)>, colour: RGBColor) -> Series {
+pub(super) fn points(label: &str, data: Vec<(f64, f64)>, colour: RGBColor) -> Series {
     Series::new(label, data, Style::Points, colour)
 }
 
-fn line(label: &str, data: Vec<(f64, f64)>, colour: RGBColor) -> Series {
+pub(super) fn line(label: &str, data: Vec<(f64, f64)>, colour: RGBColor) -> Series {
     Series::new(label, data, Style::Line, colour)
 }
 
-fn figure(name: &str, title: &str, x: &str, y: &str, series: Vec<Series>) -> Figure {
+pub(super) fn figure(name: &str, title: &str, x: &str, y: &str, series: Vec<Series>) -> Figure {
     Figure { name: name.into(), title: title.into(), x_label: x.into(), y_label: y.into(), series }
 }
 

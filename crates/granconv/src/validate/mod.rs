@@ -7,6 +7,7 @@
 //! measurement against theory.
 
 mod checks;
+mod plate;
 pub mod theory;
 
 use crate::plot::Series;
@@ -107,6 +108,11 @@ pub fn all_checks() -> Vec<NamedCheck> {
         ("haff-cooling", checks::haff_cooling),
         ("channel-momentum", checks::channel_momentum),
         ("thermal-wall", checks::thermal_wall),
+        ("plate-contact-times", plate::contact_times),
+        ("plate-ledger", plate::ledger_and_gap),
+        ("bouncing-ball", plate::bouncing_ball),
+        ("plate-power", plate::small_amplitude_power),
+        ("vibrated-bed-scaling", plate::vibrated_bed_scaling),
     ]
 }
 
