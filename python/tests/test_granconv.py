@@ -290,3 +290,24 @@ def test_gsd_snapshots_are_read_by_gsd_and_ovito_and_start_a_run(tmp_path):
     r = cli("run", "--initial", path, "--frame", "2", "--out", tmp_path / "from-gsd", "-q", "--no-plots",
             "--set", "system.n=300", "--set", "run.cycle=50", "--set", "run.cycles=2")
     assert r.returncode == 0, r.stderr
+
+
+def test_a_vibrating_base_reports_its_plate_and_ovito_and_gsd_read_its_position(tmp_path):
+    gsd_hoomd = _need("gsd.hoomd")
+    ovito_io = _need("ovito.io")
+    # the plate's keys come together: each set() is checked at once
+    cfg = granconv.Config({**SMALL, "walls": {"bottom": "vibrating", "amplitude": 0.05, "frequency": 2.0}})
+    cfg.set("measure.snapshot_every", 1).set("measure.snapshot_format", "gsd")
+    run = granconv.run(cfg, tmp_path / "vib", progress=False, plots=False)
+    plate = run.summary["plate"]
+    omega = 2 * np.pi * 2.0
+    assert plate["waveform"] == "sine"
+    assert abs(plate["gamma"] - 0.05 * omega**2 / run.summary["gravity"]) < 1e-9 * plate["gamma"]
+    assert plate["power_per_length"] > 0 and run.summary["energy"]["ledger_error"] < 1e-10
+    with gsd_hoomd.open(run.path / "snapshots.gsd", "r") as traj:
+        heights = [float(f.log["plate_position"][0]) for f in traj]
+    assert len(heights) == 4 and all(0.0 <= y <= 0.1 for y in heights)
+    data = ovito_io.import_file(str(run.path / "snapshots.gsd")).compute(3)
+    assert abs(data.attributes["plate_position"] - heights[3]) < 1e-12
+    with pytest.raises(ValueError, match="walls.frequency"):
+        granconv.Config({"walls": {"bottom": "vibrating", "amplitude": 0.05}})

@@ -18,7 +18,7 @@ pub struct SweepArgs {
     /// The sweep file (TOML: base, [set], [vary], [analysis]); see README.
     #[arg(required_unless_present_any = ["preset", "list_presets"], conflicts_with = "preset")]
     pub sweep: Option<PathBuf>,
-    /// A built-in sweep: paper-box or paper-channel.
+    /// A built-in sweep: paper-box, paper-channel or vibrated-box.
     #[arg(long)]
     pub preset: Option<String>,
     /// List the built-in sweeps and exit.

@@ -2,7 +2,9 @@
 //!
 //! A sweep file (TOML) names a base config, keys fixed for every run
 //! (`[set]`) and keys to vary (`[vary]`, each a list); every combination of
-//! the varied values is one run (the last key varies fastest). The plan is
+//! the varied values is one run (the last key varies fastest). Keys listed
+//! under `[zip]` (lists of one length) vary together, as one more axis:
+//! the k-th values of all of them make one case. The plan is
 //! written into the sweep folder as files any scheduler can use:
 //!
 //! ```text
@@ -41,6 +43,10 @@ pub struct SweepFile {
     /// Keys to vary, each with a list of values.
     #[serde(default)]
     pub vary: toml::Table,
+    /// Keys varied together: lists of one length, the k-th values of all
+    /// of them make one case (e.g. amplitudes and frequencies of a plate).
+    #[serde(default)]
+    pub zip: toml::Table,
     #[serde(default)]
     pub analysis: AnalysisConfig,
 }
@@ -179,27 +185,54 @@ impl Plan {
         flatten("", &file.set, &mut fixed);
         let mut vary = Vec::new();
         flatten("", &file.vary, &mut vary);
-        let mut axes: Vec<(String, Vec<toml::Value>)> = Vec::new();
+        // an axis: its keys (one, or several zipped) and, per step, their values
+        let mut axes: Vec<(Vec<String>, Vec<Vec<toml::Value>>)> = Vec::new();
         for (key, v) in vary {
             match v {
-                toml::Value::Array(values) if !values.is_empty() => axes.push((key, values)),
+                toml::Value::Array(values) if !values.is_empty() => {
+                    axes.push((vec![key], values.into_iter().map(|v| vec![v]).collect()))
+                }
                 _ => {
                     return Err(SweepError::file(origin, format!("`vary.{key}`: expected a non-empty list of values")));
                 }
             }
         }
+        let mut zipped = Vec::new();
+        flatten("", &file.zip, &mut zipped);
+        if !zipped.is_empty() {
+            let mut keys = Vec::new();
+            let mut columns: Vec<Vec<toml::Value>> = Vec::new();
+            for (key, v) in zipped {
+                let toml::Value::Array(values) = v else {
+                    return Err(SweepError::file(origin, format!("`zip.{key}`: expected a list of values")));
+                };
+                if values.is_empty() || columns.first().is_some_and(|c| c.len() != values.len()) {
+                    return Err(SweepError::file(
+                        origin,
+                        format!("`zip.{key}`: the zipped lists must be non-empty and of one length"),
+                    ));
+                }
+                if axes.iter().any(|(k, _)| k.contains(&key)) {
+                    return Err(SweepError::file(origin, format!("`zip.{key}`: also in [vary]")));
+                }
+                keys.push(key);
+                columns.push(values);
+            }
+            let steps = (0..columns[0].len()).map(|k| columns.iter().map(|c| c[k].clone()).collect()).collect();
+            axes.push((keys, steps));
+        }
         if let Some(seeds) = file.seeds {
-            if axes.iter().any(|(k, _)| k == "run.seed") {
+            if axes.iter().any(|(k, _)| k.iter().any(|k| k == "run.seed")) {
                 return Err(SweepError::file(origin, "`seeds`: give either `seeds` or `vary.\"run.seed\"`, not both"));
             }
             if seeds == 0 {
                 return Err(SweepError::file(origin, "`seeds`: must be at least 1"));
             }
-            axes.push(("run.seed".into(), (1..=seeds as i64).map(toml::Value::Integer).collect()));
+            axes.push((vec!["run.seed".into()], (1..=seeds as i64).map(|s| vec![toml::Value::Integer(s)]).collect()));
         }
         for o in overrides {
             let key = o.split('=').next().unwrap_or("").trim();
-            if axes.iter().any(|(k, _)| k == key) {
+            if axes.iter().any(|(k, _)| k.iter().any(|k| k == key)) {
                 return Err(SweepError::file(&format!("--set {o}"), format!("`{key}` is varied by the sweep")));
             }
         }
@@ -220,11 +253,16 @@ impl Plan {
         for index in 0..combos {
             // mixed-radix digits of the index, the last axis fastest
             let mut rest = index;
-            let mut values = vec![(String::new(), toml::Value::Boolean(false)); axes.len()];
-            for (a, (key, list)) in axes.iter().enumerate().rev() {
-                values[a] = (key.clone(), list[rest % list.len()].clone());
+            let mut steps = vec![0; axes.len()];
+            for (a, (_, list)) in axes.iter().enumerate().rev() {
+                steps[a] = rest % list.len();
                 rest /= list.len();
             }
+            let values: Vec<(String, toml::Value)> = axes
+                .iter()
+                .zip(&steps)
+                .flat_map(|((keys, list), &step)| keys.iter().cloned().zip(list[step].iter().cloned()))
+                .collect();
             let parts: Vec<String> =
                 values.iter().map(|(k, v)| format!("{}{}", k.rsplit('.').next().unwrap_or(k), name_part(v))).collect();
             let name = if parts.is_empty() {
@@ -257,7 +295,7 @@ impl Plan {
         Ok(Plan {
             version: env!("CARGO_PKG_VERSION").into(),
             name: file.name.clone().unwrap_or_else(|| default_name.to_string()),
-            vary: axes.into_iter().map(|(k, _)| k).collect(),
+            vary: axes.into_iter().flat_map(|(k, _)| k).collect(),
             analysis: file.analysis,
             runs,
         })
@@ -418,6 +456,24 @@ mod tests {
         combos.sort();
         combos.dedup();
         assert_eq!(combos.len(), 12);
+    }
+
+    #[test]
+    fn zipped_keys_vary_together_as_one_axis() {
+        let p = plan(
+            "seeds = 2\n[set]\n\"walls.bottom\" = \"vibrating\"\n[zip]\n\"walls.amplitude\" = [0.02, 0.2]\n\"walls.frequency\" = [5, 0.5]\n",
+        );
+        assert_eq!(p.vary, ["walls.amplitude", "walls.frequency", "run.seed"]);
+        assert_eq!(p.runs.len(), 4);
+        assert_eq!(p.runs[0].name, "0000-amplitude0.02-frequency5-seed1");
+        assert_eq!(p.runs[3].name, "0003-amplitude0.2-frequency0.5-seed2");
+        let plates: Vec<(f64, f64)> =
+            p.runs.iter().map(|r| (r.config.walls.amplitude.unwrap(), r.config.walls.frequency.unwrap())).collect();
+        assert_eq!(plates, [(0.02, 5.0), (0.02, 5.0), (0.2, 0.5), (0.2, 0.5)]);
+        for bad in ["[zip]\n\"a.b\" = [1, 2]\n\"c.d\" = [1]\n", "[zip]\n\"a.b\" = 3\n"] {
+            let e = Plan::from_toml(bad, "test.toml", "test", Path::new("."), &[]).unwrap_err().to_string();
+            assert!(e.contains("zip."), "{e}");
+        }
     }
 
     #[test]

@@ -10,7 +10,30 @@
 pub const PRESETS: &[(&str, &str, &str)] = &[
     ("paper-box", "the paper's box, elastic sides, qN 0 to 50 (Figs. 2 and 3)", PAPER_BOX),
     ("paper-channel", "the paper's periodic channel, qN 0 to 40 (Figs. 4 and 5)", PAPER_CHANNEL),
+    ("vibrated-box", "the paper's box at qN = 20 on vibrating bases of one plate speed", VIBRATED_BOX),
 ];
+
+pub const VIBRATED_BOX: &str = r#"# granconv preset `vibrated-box`: the paper's box at qN = 20 with a vibrating
+# base in place of the thermal one (docs/vibrated-box.md compares the two).
+# The sines share one speed, Aω = 0.58 (⟨V²⟩ = 0.168), so to leading order
+# in A they inject the same power, chosen near the thermal base's
+# Q(0) = 0.0188 at qN = 20; A spans a factor 10 at that speed. The sawtooth
+# has the same ⟨V²⟩ but, always rising, injects at first order in V: more.
+name = "vibrated-box"
+seeds = 2
+
+[set]
+"walls.sides" = "elastic"
+"walls.bottom" = "vibrating"
+"collisions.qn" = 20
+"run.warmup_cycles" = 20
+"run.cycles" = 80
+
+[zip]
+"walls.waveform" = ["sine", "sine", "sine", "sawtooth"]
+"walls.amplitude" = [0.02, 0.05, 0.2, 0.05]
+"walls.frequency" = [4.615, 1.846, 0.4615, 4.101]
+"#;
 
 pub const PAPER_BOX: &str = r#"# granconv preset `paper-box`: the paper's box (PRL 85, 1230, Figs. 2 and 3).
 # N = 2300, area fraction 0.18, Fr = 0.1, thermal base, elastic top and sides.
