@@ -60,7 +60,7 @@ impl<K: ParticleKind> Simulation<K> {
         self.grid.insert(i, cell, c32[0], c32[1]);
         if !self.params.pair_collisions {
             self.predict_shell(i);
-            if self.state.disks.events[i].wall_kind == EV_RECHECK {
+            if self.moving_wall && self.state.disks.events[i].wall_kind == EV_RECHECK {
                 self.predict_walls(i);
             }
             self.schedule(i);
@@ -76,7 +76,7 @@ impl<K: ParticleKind> Simulation<K> {
         self.link_neighbors(i, cell, c);
         self.predict_shell(i);
         self.predict_new_pairs(i, epoch);
-        if self.state.disks.events[i].wall_kind == EV_RECHECK {
+        if self.moving_wall && self.state.disks.events[i].wall_kind == EV_RECHECK {
             // a moving wall's search ended at the old horizon
             self.predict_walls(i);
         }

@@ -98,6 +98,8 @@ pub struct Simulation<K: ParticleKind = Monodisperse> {
     // constants derived from params for the hot path
     pub(crate) half_g: f64,
     pub(crate) periodic: bool,
+    /// Whether a horizontal wall moves (it may ask to look again).
+    pub(crate) moving_wall: bool,
 }
 
 impl Simulation<Monodisperse> {
@@ -194,6 +196,7 @@ impl<K: ParticleKind> Simulation<K> {
         Simulation {
             half_g: 0.5 * params.gravity,
             periodic,
+            moving_wall: params.bottom.reach() > 0.0 || params.top.reach() > 0.0,
             calendar: Calendar::new(n),
             grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
             neighbors: NeighborTable::new(n, 16),
@@ -586,6 +589,7 @@ impl<K: ParticleKind> Simulation<K> {
     /// Finds all of disk i's candidate events (disk i must be at the
     /// current time) and schedules the earliest.
     pub(crate) fn predict(&mut self, i: usize) {
+        // walls last: a moving wall's search stops at the disk's next other event
         self.predict_shell(i);
         self.predict_pairs(i);
         self.predict_walls(i);
@@ -616,8 +620,13 @@ impl<K: ParticleKind> Simulation<K> {
         let vx = self.vx(i);
         let r = self.kind().radius(i);
         let now = self.state.now;
-        let e = &self.state.disks.events[i];
-        let next_event = e.pair.min(e.shell);
+        // static walls never look again: they need no horizon
+        let next_event = if self.moving_wall {
+            let e = &self.state.disks.events[i];
+            e.pair.min(e.shell)
+        } else {
+            f64::INFINITY
+        };
         let horizon = next_event - now;
         let p = &self.params;
         let g = p.gravity;
@@ -637,7 +646,8 @@ impl<K: ParticleKind> Simulation<K> {
         }
         let e = &mut self.state.disks.events[i];
         let mut at = now + best_t;
-        if best == EV_RECHECK
+        if self.moving_wall
+            && best == EV_RECHECK
             && next_event.is_finite()
             && (at - next_event).abs() <= 4.0 * f64::EPSILON * next_event.abs()
         {

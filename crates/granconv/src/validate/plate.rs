@@ -88,40 +88,51 @@ impl Observer for Gap {
     }
 }
 
-/// Check: the ledger and the lowest disk over a long run on the plate.
+/// Check: the ledger and the lowest disk over a long run on the plate,
+/// for both waveforms.
 pub fn ledger_and_gap(level: Level) -> Outcome {
     let (n, total): (usize, u64) = level.pick((1000, 1_000_000), (2300, 10_000_000));
-    let plate = Plate { amplitude: 0.05, frequency: 2.0, phase: 0.0, waveform: Waveform::Sine, restitution: 1.0 };
     let side = (n as f64 * PI / (4.0 * 0.18)).sqrt();
-    let mut sim = Simulation::new(params(n, side, side, 0.1 / side, 1.0 - 2.0 * 20.0 / n as f64, plate, true))
-        .expect("the system can be placed");
-    sim.set_sample_interval(0.5);
-    let mut gap = Gap { lowest: f64::INFINITY };
-    let mut ledger = vec![];
-    let mut worst: f64 = 0.0;
-    for k in 1..=40 {
-        sim.run(Stop::PairCollisions(total * k / 40), &mut gap).expect("runs");
-        worst = worst.max(sim.ledger_error());
-        ledger.push((sim.counters().pair_collisions as f64, sim.ledger_error()));
+    let mut rows = vec![];
+    let mut series = vec![];
+    for (waveform, colour) in [(Waveform::Sine, BLUE), (Waveform::Sawtooth, RED)] {
+        let plate = Plate { amplitude: 0.05, frequency: 2.0, phase: 0.0, waveform, restitution: 1.0 };
+        let mut sim = Simulation::new(params(n, side, side, 0.1 / side, 1.0 - 2.0 * 20.0 / n as f64, plate, true))
+            .expect("the system can be placed");
+        // samples at all phases of the plate (1/π is no multiple of its period)
+        sim.set_sample_interval(1.0 / PI);
+        let mut gap = Gap { lowest: f64::INFINITY };
+        let mut ledger = vec![];
+        let mut worst: f64 = 0.0;
+        for k in 1..=40 {
+            sim.run(Stop::PairCollisions(total * k / 40), &mut gap).expect("runs");
+            worst = worst.max(sim.ledger_error());
+            ledger.push((sim.counters().pair_collisions as f64, sim.ledger_error()));
+        }
+        rows.push(Row::new(
+            &format!("plate-ledger-{waveform}"),
+            &format!("max |E - E0 - injected + dissipated| / E0 over {total} collisions"),
+            0.0,
+            worst,
+            f64::NAN,
+            1e-10,
+        ));
+        rows.push(Row::at_least(
+            &format!("plate-gap-{waveform}"),
+            "lowest (y - R - y_plate) at any sample",
+            -1e-9,
+            gap.lowest,
+        ));
+        series.push(points(&format!("{waveform}"), ledger, colour));
     }
     Outcome {
-        rows: vec![
-            Row::new(
-                "plate-ledger",
-                &format!("max |E - E0 - injected + dissipated| / E0 over {total} collisions"),
-                0.0,
-                worst,
-                f64::NAN,
-                1e-10,
-            ),
-            Row::at_least("plate-gap", "lowest (y - R - y_plate) at any sample", -1e-9, gap.lowest),
-        ],
+        rows,
         figure: figure(
             "plate-ledger",
             &format!("Energy ledger on a vibrating base, N = {n}, qN = 20, A = 0.05, f = 2"),
             "pair collisions",
             "ledger error",
-            vec![points("measured", ledger, BLUE)],
+            series,
         ),
     }
 }
@@ -137,59 +148,72 @@ impl Observer for Impacts {
     }
 }
 
-/// Check: the bouncing ball's period-1 orbit. Its impact phase θ solves
-/// cos θ = π(1 − e)/(Γ(1 + e)) (the flight lasts one period, so the ball
-/// leaves with gT/2 and arrives with −gT/2; the rule fixes the plate's
-/// velocity at impact), stable for sin θ > 0 up to
-/// Γ₂ = sqrt(Γ₁² + (2(1 + e²)/(1 + e)²)²).
+/// Check: the bouncing ball's period-1 orbit. A period-1 orbit (every
+/// flight one period T) lands where it took off, so the ball leaves with
+/// u = gT/2 and arrives with −u; the rule u = V − e(−u − V) fixes the
+/// plate's velocity at impact, Aω cos θ = gT(1 − e)/(2(1 + e)):
+/// cos θ = π(1 − e)/(Γ(1 + e)), from Γ₁ = π(1 − e)/(1 + e) on (Luck &
+/// Mehta, PRE 48, 3988 (1993); Tufillaro, Abbott & Reilly (1992)), stable
+/// for sin θ > 0 up to Γ₂ = sqrt(Γ₁² + (2(1 + e²)/(1 + e)²)²). Started 2%
+/// off the orbit, the ball must settle on it: after 400 bounces the
+/// perturbation has shrunk by at least e⁴⁰⁰, so only round-off is left.
 pub fn bouncing_ball(level: Level) -> Outcome {
-    let e = 0.5;
-    let gamma1 = PI * (1.0 - e) / (1.0 + e);
-    let gamma2 = (gamma1 * gamma1 + (2.0 * (1.0 + e * e) / ((1.0 + e) * (1.0 + e))).powi(2)).sqrt();
     let points_n = level.pick(8, 20);
     let (g, f) = (1.0, 1.0);
     let omega = TAU * f;
-    let mut measured = vec![];
-    let mut worst: f64 = 0.0;
-    for k in 0..points_n {
-        let gamma = gamma1 + (gamma2 - gamma1) * (k as f64 + 0.5) / points_n as f64;
-        let theta = (gamma1 / gamma).acos();
-        let plate = Plate {
-            amplitude: gamma * g / (omega * omega),
-            frequency: f,
-            phase: theta,
-            waveform: Waveform::Sine,
-            restitution: e,
-        };
-        let p = params(1, 10.0, 50.0, g, 1.0, plate, false);
-        let start = DiskState { x: 5.0, y: plate.position(0.0) + 0.5 + 1e-12, vx: 0.0, vy: -1.02 * g / (2.0 * f) };
-        let mut sim = Simulation::from_disk_states(p, Monodisperse, &[start]).expect("one disk fits");
-        let mut impacts = Impacts::default();
-        sim.run(Stop::WallCollisions(400), &mut impacts).expect("runs");
-        let last = *impacts.0.last().expect("impacts");
-        let phase = (omega * last + theta).rem_euclid(TAU);
-        worst = worst.max((phase - theta).abs());
-        measured.push((gamma, phase));
-    }
-    let curve: Vec<(f64, f64)> = (0..=100)
-        .map(|k| gamma1 + (gamma2 - gamma1) * k as f64 / 100.0)
-        .map(|gm| (gm, (gamma1 / gm).min(1.0).acos()))
-        .collect();
-    Outcome {
-        rows: vec![Row::new(
-            "bouncing-ball",
-            &format!("max |θ - arccos(π(1-e)/(Γ(1+e)))|, e = {e}, {points_n} Γ in (Γ₁, Γ₂)"),
+    let mut rows = vec![];
+    let mut series = vec![];
+    for (e, colour) in [(0.5, BLUE), (0.8, RED)] {
+        let gamma1 = PI * (1.0 - e) / (1.0 + e);
+        let gamma2 = (gamma1 * gamma1 + (2.0 * (1.0 + e * e) / ((1.0 + e) * (1.0 + e))).powi(2)).sqrt();
+        let mut measured = vec![];
+        let (mut worst, mut worst_flight): (f64, f64) = (0.0, 0.0);
+        for k in 0..points_n {
+            let gamma = gamma1 + (gamma2 - gamma1) * (k as f64 + 0.5) / points_n as f64;
+            let theta = (gamma1 / gamma).acos();
+            let plate = Plate {
+                amplitude: gamma * g / (omega * omega),
+                frequency: f,
+                phase: theta,
+                waveform: Waveform::Sine,
+                restitution: e,
+            };
+            let p = params(1, 10.0, 50.0, g, 1.0, plate, false);
+            let start = DiskState { x: 5.0, y: plate.position(0.0) + 0.5 + 1e-12, vx: 0.0, vy: -1.02 * g / (2.0 * f) };
+            let mut sim = Simulation::from_disk_states(p, Monodisperse, &[start]).expect("one disk fits");
+            let mut impacts = Impacts::default();
+            sim.run(Stop::WallCollisions(400), &mut impacts).expect("runs");
+            let t = &impacts.0;
+            let last = t[t.len() - 1];
+            let phase = (omega * last + theta).rem_euclid(TAU);
+            worst = worst.max((phase - theta).abs());
+            worst_flight = worst_flight.max((last - t[t.len() - 2] - 1.0 / f).abs());
+            measured.push((gamma, phase));
+        }
+        rows.push(Row::new(
+            &format!("bouncing-ball-e{e}"),
+            &format!("max |θ - arccos(π(1-e)/(Γ(1+e)))|, {points_n} Γ in (Γ₁, Γ₂) = ({gamma1:.3}, {gamma2:.3})"),
             0.0,
             worst,
             f64::NAN,
             1e-9,
-        )],
+        ));
+        rows.push(Row::new(&format!("bouncing-ball-e{e}"), "max |flight time - T|", 0.0, worst_flight, f64::NAN, 1e-9));
+        let curve: Vec<(f64, f64)> = (0..=100)
+            .map(|k| gamma1 + (gamma2 - gamma1) * k as f64 / 100.0)
+            .map(|gm| (gm, (gamma1 / gm).min(1.0).acos()))
+            .collect();
+        series.push(points(&format!("e = {e}, after 400 bounces"), measured, colour));
+        series.push(line(&format!("e = {e}, closed form"), curve, BLACK));
+    }
+    Outcome {
+        rows,
         figure: figure(
             "bouncing-ball",
-            "Period-1 orbit of a ball on a sinusoidal plate, e = 0.5",
+            "Period-1 orbit of a ball on a sinusoidal plate",
             "Γ = Aω²/g",
             "impact phase θ (rad)",
-            vec![points("measured after 400 bounces", measured, BLUE), line("closed form", curve, BLACK)],
+            series,
         ),
     }
 }
