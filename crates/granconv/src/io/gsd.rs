@@ -160,8 +160,12 @@ impl GsdWriter {
         }
         // one empty entry (location 0) ends the list
         index.extend_from_slice(&[0u8; 32]);
+        // the names up to the last one in use: a name listed without chunks
+        // is a log entry gsd.hoomd fails to read (log/plate_position is
+        // last, written only with a vibrating base)
+        let last = self.entries.iter().map(|e| e.id as usize).max().unwrap_or(0).max(NAMES.len() - 2);
         let mut names = Vec::new();
-        for name in NAMES {
+        for name in &NAMES[..=last] {
             names.extend_from_slice(name.as_bytes());
             names.push(0);
         }
