@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::time::Duration;
 
@@ -241,40 +241,41 @@ fn hostile_values_and_places_give_clear_errors() {
     assert!(String::from_utf8_lossy(&r.stderr).contains("cannot create the output folder"));
 }
 
-#[test]
-fn a_finished_run_extended_equals_the_longer_run_bit_for_bit() {
-    let tmp = tempfile::tempdir().unwrap();
-    let (long, short) = (tmp.path().join("long"), tmp.path().join("short"));
-    let base = [
-        "--set",
-        "system.n=500",
-        "--set",
-        "run.cycle=50",
-        "--set",
-        "run.warmup_cycles=2",
-        "--set",
-        "run.checkpoint_every=0",
-        "--set",
-        "measure.snapshot_every=3",
-        "--set",
-        "measure.window_cycles=2",
-        "--set",
-        "measure.grid=[8, 8]",
-        "-q",
-        "--no-plots",
-    ];
+/// Runs the config of `sets` for `long` and for `short` measured cycles,
+/// extends the short run to `long` with `--resume --cycles`, and checks
+/// that its folder equals the long run's file by file; returns both folders.
+fn extended_equals_longer(tmp: &Path, sets: &[&str], short: &str, long: &str) -> (PathBuf, PathBuf) {
+    let (long_dir, short_dir) = (tmp.join("long"), tmp.join("short"));
     let run = |dir: &Path, cycles: &str| {
         let set = format!("run.cycles={cycles}");
-        let mut args = vec!["run", "--out", dir.to_str().unwrap(), "--set", &set];
-        args.extend(base);
+        let mut args = vec!["run", "--out", dir.to_str().unwrap(), "--set", &set, "-q", "--no-plots"];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
         let r = granconv(&args);
         assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
     };
-    run(&long, "10");
-    run(&short, "4");
-    let r = granconv(&["run", "--resume", short.to_str().unwrap(), "--cycles", "10", "-q", "--no-plots"]);
+    run(&long_dir, long);
+    run(&short_dir, short);
+    let r = granconv(&["run", "--resume", short_dir.to_str().unwrap(), "--cycles", long, "-q", "--no-plots"]);
     assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
-    same_files(&long, &short);
+    same_files(&long_dir, &short_dir);
+    (long_dir, short_dir)
+}
+
+#[test]
+fn a_finished_run_extended_equals_the_longer_run_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sets = [
+        "system.n=500",
+        "run.cycle=50",
+        "run.warmup_cycles=2",
+        "run.checkpoint_every=0",
+        "measure.snapshot_every=3",
+        "measure.window_cycles=2",
+        "measure.grid=[8, 8]",
+    ];
+    let (long, short) = extended_equals_longer(tmp.path(), &sets, "4", "10");
     let config = |d: &Path| std::fs::read_to_string(d.join("config.toml")).unwrap();
     assert_eq!(config(&long), config(&short));
     // fewer cycles than measured, or not a multiple of the window: refused, nothing changed
@@ -350,41 +351,16 @@ fn a_run_started_from_another_runs_state_continues_its_disks_and_keeps_the_ledge
 fn a_run_on_a_vibrating_base_extended_equals_the_longer_run_bit_for_bit() {
     // the checkpoint holds the plate's look-again events like any other
     let tmp = tempfile::tempdir().unwrap();
-    let (long, short) = (tmp.path().join("long"), tmp.path().join("short"));
-    let run = |dir: &Path, cycles: &str| {
-        let set = format!("run.cycles={cycles}");
-        let r = granconv(&[
-            "run",
-            "--out",
-            dir.to_str().unwrap(),
-            "--set",
-            &set,
-            "--set",
-            "system.n=500",
-            "--set",
-            "run.cycle=50",
-            "--set",
-            "run.warmup_cycles=2",
-            "--set",
-            "walls.bottom=vibrating",
-            "--set",
-            "walls.amplitude=0.05",
-            "--set",
-            "walls.frequency=1.5",
-            "--set",
-            "walls.waveform=sawtooth",
-            "--set",
-            "measure.snapshot_every=3",
-            "--set",
-            "measure.grid=[8, 8]",
-            "-q",
-            "--no-plots",
-        ]);
-        assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
-    };
-    run(&long, "8");
-    run(&short, "3");
-    let r = granconv(&["run", "--resume", short.to_str().unwrap(), "--cycles", "8", "-q", "--no-plots"]);
-    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
-    same_files(&long, &short);
+    let sets = [
+        "system.n=500",
+        "run.cycle=50",
+        "run.warmup_cycles=2",
+        "walls.bottom=vibrating",
+        "walls.amplitude=0.05",
+        "walls.frequency=1.5",
+        "walls.waveform=sawtooth",
+        "measure.snapshot_every=3",
+        "measure.grid=[8, 8]",
+    ];
+    extended_equals_longer(tmp.path(), &sets, "3", "8");
 }

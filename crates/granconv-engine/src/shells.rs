@@ -60,9 +60,7 @@ impl<K: ParticleKind> Simulation<K> {
         self.grid.insert(i, cell, c32[0], c32[1]);
         if !self.params.pair_collisions {
             self.predict_shell(i);
-            if self.moving_wall && self.state.disks.events[i].wall_kind == EV_RECHECK {
-                self.predict_walls(i);
-            }
+            self.repredict_cut_wall_search(i);
             self.schedule(i);
             return;
         }
@@ -76,11 +74,16 @@ impl<K: ParticleKind> Simulation<K> {
         self.link_neighbors(i, cell, c);
         self.predict_shell(i);
         self.predict_new_pairs(i, epoch);
+        self.repredict_cut_wall_search(i);
+        self.schedule(i);
+    }
+
+    /// After a rebuild the disk has a new horizon: a moving wall's search
+    /// that ended at the old one (a look-again event) is done again.
+    fn repredict_cut_wall_search(&mut self, i: usize) {
         if self.moving_wall && self.state.disks.events[i].wall_kind == EV_RECHECK {
-            // a moving wall's search ended at the old horizon
             self.predict_walls(i);
         }
-        self.schedule(i);
     }
 
     /// Adds the pairs (i, k) of overlapping shells, for all k in the grid.
