@@ -187,9 +187,7 @@ mod tests {
 
     #[test]
     fn a_vibrating_base_puts_the_plate_position_in_each_frame_and_frames_still_read_back() {
-        let sets = ["walls.bottom=vibrating".to_string(), "walls.amplitude=0.1".into(), "walls.frequency=0.7".into()];
-        let config = crate::Config::from_toml("[system]\nn = 300\n", "t", &sets).unwrap();
-        let mut sim = Simulation::new(config.resolve().params).unwrap();
+        let mut sim = crate::io::vibrating_test_sim();
         sim.run(crate::engine::Stop::PairCollisions(5_000), &mut ()).unwrap();
         let mut text = Vec::new();
         write_frame(&mut text, &sim).unwrap();

@@ -309,9 +309,7 @@ mod tests {
 
     #[test]
     fn a_vibrating_base_writes_the_plate_position_in_each_frame() {
-        let sets = ["walls.bottom=vibrating".to_string(), "walls.amplitude=0.1".into(), "walls.frequency=0.7".into()];
-        let config = crate::Config::from_toml("[system]\nn = 300\n", "t", &sets).unwrap();
-        let mut sim = Simulation::new(config.resolve().params).unwrap();
+        let mut sim = crate::io::vibrating_test_sim();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("s.gsd");
         let mut w = GsdWriter::create(&path).unwrap();
