@@ -10,6 +10,7 @@ mod progress;
 mod run_cmd;
 mod soak;
 mod sweep_cmd;
+mod theory_cmd;
 mod validate_cmd;
 
 use clap::{Parser, Subcommand};
@@ -42,6 +43,8 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// Tables, onset fits, figures and report of a sweep folder.
     Collect(collect_cmd::CollectArgs),
+    /// What granular hydrodynamics predicts for a config: the conductive state, the growth rates, the onset.
+    Theory(theory_cmd::TheoryArgs),
     /// Print the full config with a comment on every key (the default, a run's, or a file's).
     Config(config_cmd::ConfigArgs),
 }
@@ -101,6 +104,7 @@ pub fn main() -> i32 {
         Command::Sweep(args) => sweep_cmd::run(args),
         Command::Collect(args) => collect_cmd::run(args),
         Command::Config(args) => config_cmd::run(args),
+        Command::Theory(args) => theory_cmd::run(args),
     };
     match result {
         Ok(()) => 0,

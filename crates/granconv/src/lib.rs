@@ -44,6 +44,7 @@ pub mod plot;
 pub mod run;
 pub mod run_folder;
 pub mod sweep;
+pub mod theory;
 pub mod validate;
 
 /// The engine crate, re-exported: `granconv::engine::Simulation` and friends.
