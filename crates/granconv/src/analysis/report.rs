@@ -168,6 +168,7 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
                 md.push_str(&compare(f, PAPER_BOX, "Φ"));
             }
             md.push_str(&range_table(members, "circulation", f64::abs, false, c.plan.analysis.bootstrap));
+            md.push_str(&hydrodynamics(c, members, fit));
             md.push_str(&two_rolls(dir, members, fit));
         } else {
             let fit = fit_of(fits, &series, "c_tot");
@@ -249,6 +250,7 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
             }
             md.push_str(&range_table(members, "c_tot", super::identity, true, c.plan.analysis.bootstrap));
             md.push_str(&range_table(members, "c_tot_over_t", super::identity, true, c.plan.analysis.bootstrap));
+            md.push_str(&hydrodynamics(c, members, fit));
             md.push_str(&window_table(dir, c, members));
             let _ = writeln!(md, "![roll speed]({name}.png)\n");
             md.push_str(&travel_table(members));
@@ -257,6 +259,75 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
     }
     crate::io::output::write_atomic(&dir.join("report.md"), md.as_bytes()).map_err(|e| e.to_string())?;
     Ok(names)
+}
+
+/// What granular hydrodynamics (crate::theory) predicts for this series:
+/// the onset for its geometry under both wall conditions, beside the fitted
+/// one, and the conductive Δ and Q(0) beside the runs below the onset.
+fn hydrodynamics(c: &Collected, members: &[&RunRow], fit: Option<&OnsetFit>) -> String {
+    use crate::theory::{Coefficients, Jump, Problem, conductive, onset};
+    let mut md = String::from("### Granular hydrodynamics\n\n");
+    let config = &c.plan.runs[members[0].index].config;
+    let problem = |jump| Problem::from_config(config, Coefficients::Enskog, jump);
+    let (kinetic, none) = match (problem(Jump::Kinetic), problem(Jump::None)) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(e), _) | (_, Err(e)) => {
+            let _ = writeln!(md, "No prediction: {e}.\n");
+            return md;
+        }
+    };
+    let predicted = |p: &Problem| match onset(p, 1000.0, 1e-4) {
+        Ok(Some(o)) => (
+            format!("{:.2} (mode j = {}, wavelength {:.0} σ)", o.qn_critical, o.mode_number, o.wavelength),
+            Some(o.qn_critical),
+        ),
+        Ok(None) => ("none below qN = 1000".into(), None),
+        Err(e) => (format!("not found ({e})"), None),
+    };
+    let (text_k, qc_k) = predicted(&kinetic);
+    let (text_n, _) = predicted(&none);
+    let geometry = if kinetic.periodic { "channel (modes k = 2πj/W)" } else { "box (modes k = πj/W)" };
+    let _ = writeln!(
+        md,
+        "The linear stability of the conductive state (`granconv theory`: Navier–Stokes with Enskog's coefficients \
+         of inelastic disks, docs/MODEL.md) puts the onset of this {geometry} at qN_c = {text_k} with the kinetic \
+         temperature jump at the base, and at {text_n} with T = T_base there.{}\n",
+        fit.map_or(String::new(), |f| format!(" The MD's fitted onset is {}.", pm(f.onset, f.onset_err)))
+    );
+    // the conductive state beside the runs below the predicted onset
+    let below: Vec<f64> = {
+        let mut q: Vec<f64> =
+            members.iter().map(|r| r.get("qn")).filter(|&q| q > 0.0 && qc_k.is_none_or(|c| q < c)).collect();
+        q.sort_by(f64::total_cmp);
+        q.dedup();
+        q
+    };
+    if !below.is_empty() {
+        let _ = writeln!(
+            md,
+            "| qN | Δ, MD | Δ, theory (kinetic jump) | Δ, theory (no jump) | Q(0), MD | Q(0), theory (kinetic jump) | Q(0), theory (no jump) |\n|---|---|---|---|---|---|---|"
+        );
+        let data = means(members, "delta");
+        let heat = means(members, "heat_flux_base");
+        for qn in below {
+            let solved = |p: &Problem| conductive::solve(&p.at_qn(qn)).map(|s| s.summary(&p.at_qn(qn)));
+            let (Ok(a), Ok(b)) = (solved(&kinetic), solved(&none)) else { continue };
+            let d = data.iter().find(|d| d.0 == qn).map_or("n/a".into(), |d| pm(d.1, d.2));
+            let h = heat.iter().find(|d| d.0 == qn).map_or("n/a".into(), |d| pm(d.1, d.2));
+            let _ = writeln!(
+                md,
+                "| {qn} | {d} | {:.4} | {:.4} | {h} | {:.5} | {:.5} |",
+                a.delta, b.delta, a.heat_flux_base, b.heat_flux_base
+            );
+        }
+        let _ = writeln!(
+            md,
+            "\nThe two wall conditions bracket the MD: the kinetic jump gives Δ within a few per cent but too low a \
+             temperature level and heat flux, T = T_base too large a Δ; they differ at order of the Knudsen number \
+             (docs/theory/README.md measures this against system size).\n"
+        );
+    }
+    md
 }
 
 fn round_2(v: f64) -> f64 {

@@ -7,6 +7,7 @@
 //! measurement against theory.
 
 mod checks;
+mod hydro;
 mod plate;
 pub mod theory;
 
@@ -113,6 +114,7 @@ pub fn all_checks() -> Vec<NamedCheck> {
         ("bouncing-ball", plate::bouncing_ball),
         ("plate-power", plate::small_amplitude_power),
         ("vibrated-bed-scaling", plate::vibrated_bed_scaling),
+        ("conductive-state", hydro::conductive_state),
     ]
 }
 
