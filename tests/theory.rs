@@ -75,7 +75,7 @@ fn theory_beside_a_run_reads_its_config_and_profiles() {
     ok(&r);
     let stdout = String::from_utf8_lossy(&r.stdout);
     assert!(stdout.contains("N = 300, qN = 1"), "{stdout}");
-    assert!(stdout.contains("the run: Δ = "), "{stdout}");
+    assert!(stdout.contains("the run: Δ = ") && !stdout.contains("n/a"), "{stdout}");
     assert!(out.join("conductive-temperature.png").is_file());
 }
 

@@ -35,6 +35,7 @@ __all__ = [
     "load",
     "sweep",
     "collect",
+    "theory",
     "__version__",
 ]
 
@@ -299,6 +300,33 @@ def resume(path: PathLike, *, cycles: Optional[int] = None, progress: bool = Tru
     with _Progress(progress, "resume") as callback:
         _core.resume(str(path), not plots, callback, cycles)
     return Run(path)
+
+
+def theory(
+    config: Union[None, Config, Mapping[str, Any], PathLike] = None,
+    *,
+    coefficients: str = "enskog",
+    jump: str = "kinetic",
+    points: int = 48,
+    onset: bool = True,
+    out: Optional[PathLike] = None,
+) -> dict:
+    """What granular hydrodynamics predicts for a config, as ``granconv
+    theory`` does: the conductive state (``conductive``, and
+    ``conductive_other_jump`` for the other wall condition: Δ, Q(0), the
+    temperatures at the base and the lid, the Knudsen number), the leading
+    allowed ``modes`` at the config's qN, and the ``onset`` of the box and
+    the channel (None with ``onset=False``). ``profile`` holds numpy arrays
+    ``height``, ``density``, ``area_fraction``, ``T``, ``heat_flux`` of the
+    conductive state. ``coefficients``: "enskog" or "dilute"; ``jump``:
+    "kinetic" or "none". With ``out``, the command's files and figures are
+    written there too. A config the theory does not cover (a vibrating
+    base, no gravity, ...) raises ValueError naming the key."""
+    cfg = _as_config(config)
+    text, columns = _core.theory(cfg.to_toml(), coefficients, jump, points, onset, None if out is None else str(out))
+    result = json.loads(text)
+    result["profile"] = dict(zip(["height", "density", "area_fraction", "T", "heat_flux"], columns))
+    return result
 
 
 def load(path: PathLike) -> Run:

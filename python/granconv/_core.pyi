@@ -1,6 +1,6 @@
 """Type stubs of granconv._core, the Rust extension behind granconv."""
 
-from typing import Callable, Optional
+from typing import Callable, List, Optional, Tuple
 
 import numpy as np
 import numpy.typing as npt
@@ -30,6 +30,11 @@ def sweep(
     text: str, name: str, base: str, out: str, jobs: int, force: bool, no_plots: bool, progress: ProgressCallback = None
 ) -> None:
     """Runs a sweep in `out` on `jobs` cores (0: all) and collects it."""
+
+def theory(
+    text: str, coefficients: str, jump: str, points: int, onset: bool, out: Optional[str] = None
+) -> Tuple[str, List[np.ndarray]]:
+    """The hydrodynamic prediction: theory.json's text and the profile's five columns."""
 
 def collect(path: str) -> None:
     """Writes runs.csv, aggregated.csv, fits.json, figures and report.md of a sweep folder."""

@@ -194,6 +194,37 @@ fn collect(py: Python<'_>, path: &str) -> PyResult<()> {
     py.detach(|| granconv::analysis::analyse(Path::new(path)).map(|_| ())).map_err(to_py)
 }
 
+/// The granular-hydrodynamics prediction for a config (`granconv theory`):
+/// returns theory.json's text and the conductive profile as five arrays
+/// (height, density, area_fraction, T, heat_flux) on 201 heights; with
+/// `out`, also writes the command's files and figures there.
+#[pyfunction]
+#[pyo3(signature = (text, coefficients, jump, points, onset, out=None))]
+#[allow(clippy::type_complexity)]
+fn theory<'py>(
+    py: Python<'py>,
+    text: &str,
+    coefficients: &str,
+    jump: &str,
+    points: usize,
+    onset: bool,
+    out: Option<String>,
+) -> PyResult<(String, Vec<Bound<'py, PyArray1<f64>>>)> {
+    use granconv::theory::report::{Options, analyse, profile_table, write};
+    let config = config_from(text, "config", &[])?;
+    let coefficients = coefficients.parse().map_err(PyValueError::new_err)?;
+    let jump = jump.parse().map_err(PyValueError::new_err)?;
+    let options = Options { coefficients, jump, points, onset };
+    let analysis = py.detach(|| analyse(&config, options)).map_err(|e| to_py(e.into()))?;
+    if let Some(dir) = out {
+        py.detach(|| write(Path::new(&dir), &analysis, None)).map_err(PyRuntimeError::new_err)?;
+    }
+    let json = serde_json::to_string(&analysis.report).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let table = profile_table(&analysis.state, 201);
+    let columns = (0..5).map(|c| PyArray1::from_vec(py, table.iter().map(|r| r[c]).collect())).collect();
+    Ok((json, columns))
+}
+
 /// A simulation under step-by-step control (granconv.Simulation wraps it).
 #[pyclass(module = "granconv._core")]
 struct Simulation {
@@ -393,6 +424,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(resume, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(collect, m)?)?;
+    m.add_function(wrap_pyfunction!(theory, m)?)?;
     m.add_class::<Simulation>()?;
     Ok(())
 }

@@ -311,3 +311,21 @@ def test_a_vibrating_base_reports_its_plate_and_ovito_and_gsd_read_its_position(
     assert abs(data.attributes["plate_position"] - heights[3]) < 1e-12
     with pytest.raises(ValueError, match="walls.frequency"):
         granconv.Config({"walls": {"bottom": "vibrating", "amplitude": 0.05}})
+
+
+def test_theory_gives_the_conductive_state_and_the_onset_as_the_command_does(tmp_path):
+    t = granconv.theory({"collisions.qn": 2}, points=32, out=tmp_path / "theory")
+    p = t["profile"]
+    assert p["height"].shape == (201,) and p["T"].shape == (201,)
+    # the heat flux vanishes at the lid, and the base is hotter than the lid
+    assert abs(p["heat_flux"][-1]) < 1e-8 and p["T"][0] > p["T"][-1]
+    # the gas holds N disks: W ∫ n dy = N (trapezoid on 201 points: 1e-3)
+    integral = np.trapezoid(p["density"], p["height"]) if hasattr(np, "trapezoid") else np.trapz(p["density"], p["height"])
+    assert abs(integral * t["width"] / 2300 - 1) < 1e-3
+    assert 1 < t["onset"]["box_walls"]["qn_critical"] < t["onset"]["channel"]["qn_critical"]
+    saved = json.loads((tmp_path / "theory" / "theory.json").read_text())
+    assert saved["conductive"]["delta"] == t["conductive"]["delta"]
+    with pytest.raises(ValueError, match="walls.bottom"):
+        granconv.theory({"walls.bottom": "vibrating", "walls.amplitude": 0.5, "walls.frequency": 0.05}, onset=False)
+    with pytest.raises(ValueError, match="jump"):
+        granconv.theory(None, jump="sometimes", onset=False)

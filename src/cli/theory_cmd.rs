@@ -105,7 +105,10 @@ pub fn run(args: TheoryArgs) -> Result<(), CliError> {
         );
     }
     if let Some(on) = &r.onset {
-        for (name, o) in [("box (elastic sides)", &on.box_walls), ("channel (periodic)", &on.channel)] {
+        for (name, o, none) in [
+            ("box (elastic sides)", &on.box_walls, &on.box_walls_none),
+            ("channel (periodic)", &on.channel, &on.channel_none),
+        ] {
             match o {
                 Some(o) => println!(
                     "onset, {name}: qN_c = {:.3}, mode j = {} (wavelength {:.1}){}",
@@ -118,7 +121,7 @@ pub fn run(args: TheoryArgs) -> Result<(), CliError> {
                         String::new()
                     }
                 ),
-                None => println!("onset, {name}: none below qN = 1000"),
+                None => println!("onset, {name}: none: {}", none.as_deref().unwrap_or("")),
             }
         }
     }

@@ -277,11 +277,11 @@ fn hydrodynamics(c: &Collected, members: &[&RunRow], fit: Option<&OnsetFit>) -> 
         }
     };
     let predicted = |p: &Problem| match onset(p, 1000.0, 1e-4) {
-        Ok(Some(o)) => (
+        Ok(Ok(o)) => (
             format!("{:.2} (mode j = {}, wavelength {:.0} σ)", o.qn_critical, o.mode_number, o.wavelength),
             Some(o.qn_critical),
         ),
-        Ok(None) => ("none below qN = 1000".into(), None),
+        Ok(Err(why)) => (format!("none ({why})"), None),
         Err(e) => (format!("not found ({e})"), None),
     };
     let (text_k, qc_k) = predicted(&kinetic);

@@ -184,9 +184,13 @@ fn newton(problem: &Problem, grid: &Grid, alpha: f64, x: &mut [f64]) -> Result<(
         // converged when a full step changes no ln n, ln T by 10⁻¹⁰ (the
         // residual's round-off floor is near 10⁻¹²)
         let big = dx.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        if big < 1e-10 || (lambda == 1.0 && norm(&r) < 1e-11) {
+        if big < 1e-10 || norm(&r) < 1e-10 {
             return Ok(());
         }
+    }
+    // the rows are of order one: a residual of 10⁻⁸ is converged for any use
+    if norm(&r) < 1e-8 {
+        return Ok(());
     }
     Err(format!("Newton did not converge in 30 steps (residual {:.1e})", norm(&r)))
 }
@@ -240,8 +244,18 @@ pub fn solve_from(problem: &Problem, start: Option<&Conductive>) -> Result<Condu
                 step /= 2.0;
                 tries += 1;
                 if tries > 30 {
+                    let phi_lid = std::f64::consts::PI * x[m - 1].exp() / 4.0;
+                    let dense = if phi_lid > 0.6 {
+                        format!(
+                            "; the gas under the lid has reached area fraction {phi_lid:.2}, where the fluid's \
+                             equation of state and transport coefficients end (the disks would freeze there)"
+                        )
+                    } else {
+                        String::new()
+                    };
                     return Err(TheoryError::NoSolution(format!(
-                        "the static state does not continue past restitution {alpha:.6} ({e})"
+                        "the static state does not continue past qN = {:.3} ({e}){dense}",
+                        (1.0 - alpha) / 2.0 * problem.n_disks
                     )));
                 }
             }

@@ -231,25 +231,35 @@ pub const MODES: usize = 6;
 
 /// The critical qN of `problem`'s geometry: the smallest qN at which an
 /// allowed mode grows, or `None` below `qn_max`. A geometric ladder from
-/// qN = 0.25 (factor 1.5) brackets it with all [`MODES`] modes; then the
+/// qN = 0.25 (factor 1.25) brackets it with all [`MODES`] modes; then the
 /// growth rate of each mode that grows at the top of the bracket is solved
 /// for its zero by the Illinois variant of regula falsi (superlinear; the
 /// bracket is kept), to relative width `tolerance` in qN.
-pub fn onset(problem: &Problem, qn_max: f64, tolerance: f64) -> Result<Option<Onset>, TheoryError> {
+///
+/// `Ok(Err(why))` when no allowed mode grows where the search could go:
+/// below `qn_max`, or below the qN where the conductive state itself ends
+/// (the gas under the lid grows too dense for the fluid equations).
+pub fn onset(problem: &Problem, qn_max: f64, tolerance: f64) -> Result<Result<Onset, String>, TheoryError> {
     let solve_at = |qn: f64, start: Option<&conductive::Conductive>| conductive::solve_from(&problem.at_qn(qn), start);
     let (mut lo, mut hi) = (0.0, 0.25);
     let mut base_lo: Option<conductive::Conductive> = None;
     let (base_hi, modes_hi) = loop {
-        let base = solve_at(hi, base_lo.as_ref())?;
+        let base = match solve_at(hi, base_lo.as_ref()) {
+            Ok(b) => b,
+            Err(TheoryError::NoSolution(e)) => {
+                return Ok(Err(format!("every allowed mode is stable up to qN = {lo:.3}, beyond which {e}")));
+            }
+            Err(e) => return Err(e),
+        };
         let modes = allowed_modes(&problem.at_qn(hi), &base, MODES);
         if modes.first().is_some_and(|m| m.mode.growth_rate > 0.0) {
             break (base, modes);
         }
         lo = hi;
         base_lo = Some(base);
-        hi *= 1.5;
+        hi *= 1.25;
         if hi > qn_max {
-            return Ok(None);
+            return Ok(Err(format!("every allowed mode is stable up to qN = {qn_max}")));
         }
     };
     let mut best: Option<Onset> = None;
@@ -264,8 +274,21 @@ pub fn onset(problem: &Problem, qn_max: f64, tolerance: f64) -> Result<Option<On
             Ok((m.growth_rate, m.frequency))
         };
         let (mut a, mut b) = (lo, hi);
-        let (mut fa, mut fb) =
-            (if lo > 0.0 { growth(lo)?.0 } else { growth(1e-6 * hi)?.0 }, candidate.mode.growth_rate);
+        // the conductive state can end inside the bracket (a fold where the
+        // gas under the lid grows too dense): then the onset is not resolved
+        let unresolved = |at: f64, e: String| {
+            Ok(Err(format!(
+                "an allowed mode grows at qN = {hi:.3} but every one is stable at qN = {lo:.3}, and the conductive \
+                 state between them ends near qN = {at:.3} ({e})"
+            )))
+        };
+        let start = if lo > 0.0 { lo } else { 1e-6 * hi };
+        let fa0 = match growth(start) {
+            Ok(g) => g.0,
+            Err(TheoryError::NoSolution(e)) => return unresolved(start, e),
+            Err(e) => return Err(e),
+        };
+        let (mut fa, mut fb) = (fa0, candidate.mode.growth_rate);
         let mut frequency = candidate.mode.frequency;
         let mut side = 0;
         for _ in 0..100 {
@@ -274,7 +297,11 @@ pub fn onset(problem: &Problem, qn_max: f64, tolerance: f64) -> Result<Option<On
             }
             let c = (a * fb - b * fa) / (fb - fa);
             let c = if c.is_finite() && c > a && c < b { c } else { 0.5 * (a + b) };
-            let (fc, freq) = growth(c)?;
+            let (fc, freq) = match growth(c) {
+                Ok(g) => g,
+                Err(TheoryError::NoSolution(e)) => return unresolved(c, e),
+                Err(e) => return Err(e),
+            };
             if fc > 0.0 {
                 b = c;
                 fb = fc;
@@ -308,7 +335,7 @@ pub fn onset(problem: &Problem, qn_max: f64, tolerance: f64) -> Result<Option<On
             });
         }
     }
-    Ok(best)
+    best.map(Ok).ok_or_else(|| TheoryError::NoSolution("the onset's bracket holds no root".into()))
 }
 
 #[cfg(test)]

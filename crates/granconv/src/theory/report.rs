@@ -36,8 +36,13 @@ impl Default for Options {
 pub struct Onsets {
     /// Elastic side walls (modes k = πj/W).
     pub box_walls: Option<Onset>,
+    /// Why the box has no onset, when it has none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub box_walls_none: Option<String>,
     /// Periodic sides (modes k = 2πj/W).
     pub channel: Option<Onset>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub channel_none: Option<String>,
 }
 
 /// The theory's numbers for one config (written as theory.json).
@@ -93,7 +98,13 @@ pub fn analyse(config: &Config, options: Options) -> Result<Analysis, TheoryErro
         box_p.periodic = false;
         let mut channel_p = problem.clone();
         channel_p.periodic = true;
-        Some(Onsets { box_walls: onset(&box_p, 1000.0, 1e-4)?, channel: onset(&channel_p, 1000.0, 1e-4)? })
+        let (b, c) = (onset(&box_p, 1000.0, 1e-4)?, onset(&channel_p, 1000.0, 1e-4)?);
+        Some(Onsets {
+            box_walls: b.clone().ok(),
+            box_walls_none: b.err(),
+            channel: c.clone().ok(),
+            channel_none: c.err(),
+        })
     } else {
         None
     };
@@ -147,7 +158,8 @@ impl Measured {
         let path = dir.join(crate::run_folder::SUMMARY);
         let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
         let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let m = &v["measured"];
+        // the measured scalars sit at the top level of summary.json
+        let m = &v;
         let pair = |k: &str| Some((m[k].as_f64()?, m[&format!("{k}_err")].as_f64().unwrap_or(f64::NAN)));
         Ok(Measured {
             profile,
@@ -183,13 +195,19 @@ pub fn profile_table(state: &Conductive, count: usize) -> Vec<[f64; 5]> {
         .collect()
 }
 
-/// The growth rate of the leading mode against k at a few qN: (qN, k, Re s, Im s).
+/// The growth rate of the leading mode against k at a few qN: (qN, k, Re s, Im s);
+/// a qN where the conductive state does not exist is left out.
 pub fn growth_map(problem: &Problem, qns: &[f64], ks: &[f64]) -> Result<Vec<[f64; 4]>, TheoryError> {
     let mut out = vec![];
     let mut last: Option<Conductive> = None;
     for &qn in qns {
         let p = problem.at_qn(qn);
-        let base = conductive::solve_from(&p, last.as_ref())?;
+        // a qN beyond the end of the conductive state has no curve
+        let base = match conductive::solve_from(&p, last.as_ref()) {
+            Ok(b) => b,
+            Err(TheoryError::NoSolution(_)) => continue,
+            Err(e) => return Err(e),
+        };
         for &k in ks {
             if let Some(m) = stability::mode(&p, &base, k) {
                 out.push([qn, k, m.growth_rate, m.frequency]);
