@@ -99,6 +99,9 @@ fn a_sweep_runs_every_combination_and_collects_them() {
     assert_eq!(observables, ["c_tot", "c_tot_over_t"]);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("C_tot against the averaging window"), "{report}");
+    // the hydrodynamic prediction for this channel, beside the measurement
+    assert!(report.contains("### Granular hydrodynamics"), "{report}");
+    assert!(report.contains("puts the onset of this channel (modes k = 2πj/W) at qN_c = "), "{report}");
     for figure in ["fig2-delta-heat-flux", "fig5-c-tot", "c-tot-over-t", "roll-speed"] {
         assert!(report.contains(&format!("{figure}.png")), "{figure} in the report");
         let png = std::fs::read(out.join(format!("{figure}.png"))).unwrap();

@@ -309,22 +309,34 @@ fn hydrodynamics(c: &Collected, members: &[&RunRow], fit: Option<&OnsetFit>) -> 
         );
         let data = means(members, "delta");
         let heat = means(members, "heat_flux_base");
+        let between = |v: f64, a: f64, b: f64| v >= a.min(b) && v <= a.max(b);
+        let (mut rows, mut delta_between, mut heat_between) = (0, 0, 0);
         for qn in below {
             let solved = |p: &Problem| conductive::solve(&p.at_qn(qn)).map(|s| s.summary(&p.at_qn(qn)));
             let (Ok(a), Ok(b)) = (solved(&kinetic), solved(&none)) else { continue };
-            let d = data.iter().find(|d| d.0 == qn).map_or("n/a".into(), |d| pm(d.1, d.2));
-            let h = heat.iter().find(|d| d.0 == qn).map_or("n/a".into(), |d| pm(d.1, d.2));
+            let d = data.iter().find(|d| d.0 == qn);
+            let h = heat.iter().find(|d| d.0 == qn);
+            rows += 1;
+            delta_between += usize::from(d.is_some_and(|d| between(d.1, a.delta, b.delta)));
+            heat_between += usize::from(h.is_some_and(|h| between(h.1, a.heat_flux_base, b.heat_flux_base)));
+            let show = |m: Option<&(f64, f64, f64)>| m.map_or("n/a".into(), |m| pm(m.1, m.2));
             let _ = writeln!(
                 md,
-                "| {qn} | {d} | {:.4} | {:.4} | {h} | {:.5} | {:.5} |",
-                a.delta, b.delta, a.heat_flux_base, b.heat_flux_base
+                "| {qn} | {} | {:.4} | {:.4} | {} | {:.5} | {:.5} |",
+                show(d),
+                a.delta,
+                b.delta,
+                show(h),
+                a.heat_flux_base,
+                b.heat_flux_base
             );
         }
         let _ = writeln!(
             md,
-            "\nThe two wall conditions bracket the MD: the kinetic jump gives Δ within a few per cent but too low a \
-             temperature level and heat flux, T = T_base too large a Δ; they differ at order of the Knudsen number \
-             (docs/theory/README.md measures this against system size).\n"
+            "\nThe MD's Δ lies between the two predictions at {delta_between} of these {rows} qN, its Q(0) at \
+             {heat_between}. Navier–Stokes hydrodynamics is first order in the Knudsen number, and the two \
+             conditions at the base differ at that order (docs/theory/README.md compares them with the MD at \
+             four system sizes).\n"
         );
     }
     md

@@ -215,12 +215,24 @@ pub fn solve_from(problem: &Problem, start: Option<&Conductive>) -> Result<Condu
             (x, s.alpha)
         }
         _ => {
-            // the elastic gas: isothermal at T_base, barometric guess
+            // the elastic gas: isothermal at T_base, hydrostatic with
+            // Henderson's equation (RK4; Newton then polishes it, and takes the
+            // dilute set to its ideal-gas profile)
             let tb = problem.t_base;
-            let h = tb / problem.gravity.max(1e-300);
-            let shape: Vec<f64> = grid.y.iter().map(|y| (-(y - a) / h).exp()).collect();
-            let total = problem.width * grid.integral(&shape);
-            let mut x: Vec<f64> = shape.iter().map(|s| (s * problem.n_disks / total).ln()).collect();
+            let profile = crate::validate::theory::hydrostatic_profile(
+                problem.n_disks,
+                problem.width,
+                a,
+                b,
+                problem.gravity,
+                tb,
+                4001,
+            );
+            let at = |y: f64| {
+                let k = (((y - a) / (b - a)) * 4000.0).round().clamp(0.0, 4000.0) as usize;
+                profile[k].1
+            };
+            let mut x: Vec<f64> = grid.y.iter().map(|&y| at(y).ln()).collect();
             x.extend(std::iter::repeat_n(tb.ln(), m));
             let mut elastic = problem.clone();
             elastic.q = 0.0;
@@ -254,7 +266,8 @@ pub fn solve_from(problem: &Problem, start: Option<&Conductive>) -> Result<Condu
                         String::new()
                     };
                     return Err(TheoryError::NoSolution(format!(
-                        "the static state does not continue past qN = {:.3} ({e}){dense}",
+                        "the static state does not continue past qN = {:.3} ({e}){dense}; a smaller \
+                         collisions.qn has one",
                         (1.0 - alpha) / 2.0 * problem.n_disks
                     )));
                 }

@@ -48,6 +48,16 @@ impl std::str::FromStr for Jump {
     }
 }
 
+impl Jump {
+    /// The other wall condition.
+    pub fn other(self) -> Jump {
+        match self {
+            Jump::None => Jump::Kinetic,
+            Jump::Kinetic => Jump::None,
+        }
+    }
+}
+
 /// Why the theory gave no answer.
 #[derive(Debug, thiserror::Error)]
 pub enum TheoryError {
@@ -134,14 +144,6 @@ impl Problem {
             jump,
             points: 48,
         })
-    }
-
-    /// The wall condition other than this problem's.
-    pub fn jump_other(&self) -> Jump {
-        match self.jump {
-            Jump::None => Jump::Kinetic,
-            Jump::Kinetic => Jump::None,
-        }
     }
 
     /// The same system at another qN.

@@ -74,13 +74,6 @@ pub struct Analysis {
     pub other: Conductive,
 }
 
-fn other(jump: Jump) -> Jump {
-    match jump {
-        Jump::None => Jump::Kinetic,
-        Jump::Kinetic => Jump::None,
-    }
-}
-
 /// Solves everything `granconv theory` reports for `config`.
 pub fn analyse(config: &Config, options: Options) -> Result<Analysis, TheoryError> {
     if !(8..=256).contains(&options.points) {
@@ -90,7 +83,7 @@ pub fn analyse(config: &Config, options: Options) -> Result<Analysis, TheoryErro
     problem.points = options.points;
     let state = conductive::solve(&problem)?;
     let mut other_problem = problem.clone();
-    other_problem.jump = other(options.jump);
+    other_problem.jump = options.jump.other();
     let other_state = conductive::solve(&other_problem)?;
     let modes = allowed_modes(&problem, &state, MODES);
     let onsets = if options.onset {
@@ -262,11 +255,11 @@ pub fn write(dir: &Path, analysis: &Analysis, measured: Option<&Measured>) -> Re
     let curve = |t: &[[f64; 5]], c: usize| t.iter().map(|row| (row[0], row[c])).collect::<Vec<_>>();
     let mut t_series = vec![
         Series::new(jump_label(r.jump), curve(&table, 3), Style::Line, BLACK),
-        Series::new(jump_label(other(r.jump)), curve(&other_table, 3), Style::Dashed, GREY),
+        Series::new(jump_label(r.jump.other()), curve(&other_table, 3), Style::Dashed, GREY),
     ];
     let mut n_series = vec![
         Series::new(jump_label(r.jump), curve(&table, 2), Style::Line, BLACK),
-        Series::new(jump_label(other(r.jump)), curve(&other_table, 2), Style::Dashed, GREY),
+        Series::new(jump_label(r.jump.other()), curve(&other_table, 2), Style::Dashed, GREY),
     ];
     if let Some(m) = measured {
         t_series.push(Series::new(
