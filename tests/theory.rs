@@ -109,3 +109,31 @@ fn configs_the_theory_does_not_cover_exit_2_with_one_line_naming_the_key() {
     assert_eq!(r.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&r.stderr).contains("not a run folder"));
 }
+
+#[test]
+fn a_sweep_report_sets_the_runs_below_onset_beside_the_conductive_state() {
+    // a small box below its predicted onset (qN_c ≈ 10 at N = 150): the
+    // report's hydrodynamic section has the qN = 1 row and the T(y) figure
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep.toml");
+    std::fs::write(
+        &sweep,
+        "name = \"small-box\"\nseeds = 1\n[set]\nsystem.n = 150\nwalls.sides = \"elastic\"\nrun.cycle = 100\n\
+         run.warmup_cycles = 2\nrun.cycles = 4\nmeasure.grid = [6, 6]\nmeasure.circulation_grid = [6, 6]\n\
+         [vary]\n\"collisions.qn\" = [0, 1]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    ok(&granconv(&["sweep", sweep.to_str().unwrap(), "--out", out.to_str().unwrap(), "--jobs", "2", "--no-plots"]));
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("puts the onset of this box (modes k = πj/W) at qN_c = "), "{report}");
+    let row = report.lines().find(|l| l.starts_with("| 1 | ")).unwrap_or_else(|| panic!("{report}"));
+    // MD Δ ± error, then the two predictions, both positive
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let (kinetic, none): (f64, f64) = (cells[3].parse().unwrap(), cells[4].parse().unwrap());
+    assert!(kinetic > 0.0 && none > kinetic, "{row}");
+    assert!(report.contains("The MD's Δ lies between the two predictions at "), "{report}");
+    assert!(report.contains("(hydrodynamics-profiles.png)"), "{report}");
+    let png = std::fs::read(out.join("hydrodynamics-profiles.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}

@@ -168,7 +168,7 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
                 md.push_str(&compare(f, PAPER_BOX, "Φ"));
             }
             md.push_str(&range_table(members, "circulation", f64::abs, false, c.plan.analysis.bootstrap));
-            md.push_str(&hydrodynamics(c, members, fit));
+            md.push_str(&hydrodynamics(dir, &prefix, c, members, fit, &mut names)?);
             md.push_str(&two_rolls(dir, members, fit));
         } else {
             let fit = fit_of(fits, &series, "c_tot");
@@ -250,7 +250,7 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
             }
             md.push_str(&range_table(members, "c_tot", super::identity, true, c.plan.analysis.bootstrap));
             md.push_str(&range_table(members, "c_tot_over_t", super::identity, true, c.plan.analysis.bootstrap));
-            md.push_str(&hydrodynamics(c, members, fit));
+            md.push_str(&hydrodynamics(dir, &prefix, c, members, fit, &mut names)?);
             md.push_str(&window_table(dir, c, members));
             let _ = writeln!(md, "![roll speed]({name}.png)\n");
             md.push_str(&travel_table(members));
@@ -264,7 +264,15 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
 /// What granular hydrodynamics (crate::theory) predicts for this series:
 /// the onset for its geometry under both wall conditions, beside the fitted
 /// one, and the conductive Δ and Q(0) beside the runs below the onset.
-fn hydrodynamics(c: &Collected, members: &[&RunRow], fit: Option<&OnsetFit>) -> String {
+fn hydrodynamics(
+    dir: &Path,
+    prefix: &str,
+    c: &Collected,
+    members: &[&RunRow],
+    fit: Option<&OnsetFit>,
+    names: &mut Vec<String>,
+) -> Result<String, String> {
+    use crate::theory::report::{Measured, profile_table};
     use crate::theory::{Coefficients, Jump, Problem, conductive, onset};
     let mut md = String::from("### Granular hydrodynamics\n\n");
     let config = &c.plan.runs[members[0].index].config;
@@ -273,7 +281,7 @@ fn hydrodynamics(c: &Collected, members: &[&RunRow], fit: Option<&OnsetFit>) -> 
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => {
             let _ = writeln!(md, "No prediction: {e}.\n");
-            return md;
+            return Ok(md);
         }
     };
     let predicted = |p: &Problem| match onset(p, 1000.0, 1e-4) {
@@ -311,9 +319,32 @@ fn hydrodynamics(c: &Collected, members: &[&RunRow], fit: Option<&OnsetFit>) -> 
         let heat = means(members, "heat_flux_base");
         let between = |v: f64, a: f64, b: f64| v >= a.min(b) && v <= a.max(b);
         let (mut rows, mut delta_between, mut heat_between) = (0, 0, 0);
+        let mut profiles = vec![];
+        let palette = [BLUE, RED, GREEN, BLACK];
         for qn in below {
-            let solved = |p: &Problem| conductive::solve(&p.at_qn(qn)).map(|s| s.summary(&p.at_qn(qn)));
-            let (Ok(a), Ok(b)) = (solved(&kinetic), solved(&none)) else { continue };
+            let solved = |p: &Problem| conductive::solve(&p.at_qn(qn)).map(|s| (s.summary(&p.at_qn(qn)), s));
+            let (Ok((a, state_a)), Ok((b, state_b))) = (solved(&kinetic), solved(&none)) else { continue };
+            // the first run at this qN: its measured T(y) beside the theory's
+            let colour = palette[profiles.len() / 3 % palette.len()];
+            let curve = |s: &conductive::Conductive| profile_table(s, 101).iter().map(|r| (r[0], r[3])).collect();
+            if let Some(run) = members.iter().find(|r| r.get("qn") == qn)
+                && let Ok(m) = Measured::read(&dir.join("runs").join(&run.name))
+            {
+                let md_points = m.profile.iter().map(|p| (p.0, p.2)).collect();
+                profiles.push(Series::new(format!("qN = {qn}: MD ({})", run.name), md_points, Style::Points, colour));
+                profiles.push(Series::new(
+                    format!("qN = {qn}: theory, kinetic jump"),
+                    curve(&state_a),
+                    Style::Line,
+                    colour,
+                ));
+                profiles.push(Series::new(
+                    format!("qN = {qn}: theory, T = T_base"),
+                    curve(&state_b),
+                    Style::Dashed,
+                    colour,
+                ));
+            }
             let d = data.iter().find(|d| d.0 == qn);
             let h = heat.iter().find(|d| d.0 == qn);
             rows += 1;
@@ -338,8 +369,21 @@ fn hydrodynamics(c: &Collected, members: &[&RunRow], fit: Option<&OnsetFit>) -> 
              conditions at the base differ at that order (docs/theory/README.md compares them with the MD at \
              four system sizes).\n"
         );
+        if !profiles.is_empty() {
+            let name = format!("{prefix}hydrodynamics-profiles");
+            xy_plot(
+                dir,
+                &name,
+                "T(y) below the onset: MD and granular hydrodynamics",
+                "height y / σ",
+                "temperature T / T_base",
+                &profiles,
+            )?;
+            let _ = writeln!(md, "![T(y) of the MD and the theory below onset]({name}.png)\n");
+            names.push(name);
+        }
     }
-    md
+    Ok(md)
 }
 
 fn round_2(v: f64) -> f64 {
