@@ -43,6 +43,40 @@ fn any_overrides() -> impl Strategy<Value = Vec<String>> {
         })
 }
 
+/// A case proptest found: three disks in a box 2.2σ high hop on the floor
+/// with no other event between two floor contacts. The calendar's walk over
+/// an empty turn of its ring jumped to the earliest overflow entry past an
+/// entry the overflow had just spilled into the ring, so a floor contact
+/// was served a ring period late, under the floor (ledger error 0.06).
+#[test]
+fn a_tiny_box_of_hopping_disks_serves_every_floor_contact_on_time() {
+    let sets: Vec<String> = [
+        "system.n=3",
+        "system.area_fraction=0.14313136917845964",
+        "system.aspect_ratio=3.517389917539667",
+        "system.froude=1.669171910502652",
+        "walls.sides=elastic",
+        "collisions.q=0.2548400664438257",
+        "engine.shell=2.790738141298483",
+        "run.seed=97",
+        "measure.grid=[1, 1]",
+        "measure.circulation_grid=[2, 2]",
+        "measure.correlation_grid=[1, 1]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let config = Config::from_toml("", "regression", &sets).unwrap();
+    let mut sim = Simulation::new(config.resolve().params).unwrap();
+    for k in 1..=20u64 {
+        sim.run(Stop::Events(500 * k), &mut ()).unwrap();
+        assert!(sim.ledger_error() < 1e-9, "after {} events: ledger {}", 500 * k, sim.ledger_error());
+        for i in 0..3 {
+            assert!(sim.state_at(i, sim.time()).y >= 0.5 - 1e-9, "disk {i} under the floor");
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
 

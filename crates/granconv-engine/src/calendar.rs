@@ -150,20 +150,16 @@ impl Calendar {
                 }
             }
         }
-        // a whole turn of the ring was empty: jump to the earliest overflow
-        self.overflow.retain(|e| self.versions[e.particle as usize] == e.version);
-        let Some(first) = self.overflow.iter().map(|e| f64::from_bits(e.time_bits)).reduce(f64::min) else {
+        // a whole turn of the ring held nothing due. The ring may still hold
+        // entries: those the overflow spilled into it when the ring turned
+        // during this walk, beyond where the walk stopped. Jumping to the
+        // earliest overflow entry would serve them a ring period late, so the
+        // queue is rebuilt from every particle's own event time (this is
+        // rare: a turn of the ring is several mean event times)
+        if !self.times.iter().any(|t| t.is_finite()) {
             return false;
-        };
-        self.current = self.bucket_of(first);
-        self.base = self.current;
-        self.spill_overflow();
-        let slot = (self.current % nb) as usize;
-        let mut bucket = std::mem::take(&mut self.ring[slot]);
-        for e in bucket.drain(..) {
-            self.heap.push(Reverse(e));
         }
-        self.ring[slot] = bucket;
+        self.rebuild();
         true
     }
 
