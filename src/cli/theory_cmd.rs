@@ -77,11 +77,7 @@ pub fn run(args: TheoryArgs) -> Result<(), CliError> {
         "granconv theory: N = {}, qN = {}, Fr = {}, {:?} coefficients, Knudsen number {:.4}",
         r.n, r.qn, config.system.froude, r.coefficients, c.knudsen
     );
-    let label = |j: Jump| match j {
-        Jump::Kinetic => "kinetic temperature jump",
-        Jump::None => "T = T_base at the base",
-    };
-    println!("conductive state ({} | {}):", label(r.jump), label(r.jump.other()));
+    println!("conductive state ({} | {}):", r.jump.label(), r.jump.other().label());
     println!("  Δ = T(bottom row) - T(top row)   {:.4} | {:.4}", c.delta, o.delta);
     println!("  Q(0), heat flux through the base {:.5} | {:.5}", c.heat_flux_base, o.heat_flux_base);
     println!(

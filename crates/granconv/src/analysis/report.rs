@@ -322,7 +322,10 @@ fn hydrodynamics(
         let mut profiles = vec![];
         let palette = [BLUE, RED, GREEN, BLACK];
         for qn in below {
-            let solved = |p: &Problem| conductive::solve(&p.at_qn(qn)).map(|s| (s.summary(&p.at_qn(qn)), s));
+            let solved = |p: &Problem| {
+                let p = p.at_qn(qn);
+                conductive::solve(&p).map(|s| (s.summary(&p), s))
+            };
             let (Ok((a, state_a)), Ok((b, state_b))) = (solved(&kinetic), solved(&none)) else { continue };
             // the first run at this qN: its measured T(y) beside the theory's
             let colour = palette[profiles.len() / 3 % palette.len()];

@@ -234,9 +234,8 @@ pub fn solve_from(problem: &Problem, start: Option<&Conductive>) -> Result<Condu
             };
             let mut x: Vec<f64> = grid.y.iter().map(|&y| at(y).ln()).collect();
             x.extend(std::iter::repeat_n(tb.ln(), m));
-            let mut elastic = problem.clone();
-            elastic.q = 0.0;
-            newton(&elastic, &grid, 1.0, &mut x).map_err(|e| TheoryError::NoSolution(format!("elastic gas: {e}")))?;
+            newton(&problem.at_qn(0.0), &grid, 1.0, &mut x)
+                .map_err(|e| TheoryError::NoSolution(format!("elastic gas: {e}")))?;
             (x, 1.0)
         }
     };

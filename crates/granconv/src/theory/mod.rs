@@ -49,6 +49,14 @@ impl std::str::FromStr for Jump {
 }
 
 impl Jump {
+    /// How figures and the command name the condition.
+    pub fn label(self) -> &'static str {
+        match self {
+            Jump::None => "T = T_base at the base",
+            Jump::Kinetic => "kinetic temperature jump",
+        }
+    }
+
     /// The other wall condition.
     pub fn other(self) -> Jump {
         match self {

@@ -169,11 +169,8 @@ const ORANGE: RGBColor = RGBColor(214, 95, 14);
 const BLACK: RGBColor = RGBColor(0, 0, 0);
 const GREY: RGBColor = RGBColor(120, 120, 120);
 
-fn jump_label(j: Jump) -> &'static str {
-    match j {
-        Jump::None => "theory, T = T_base at the base",
-        Jump::Kinetic => "theory, kinetic temperature jump",
-    }
+fn jump_label(j: Jump) -> String {
+    format!("theory, {}", j.label())
 }
 
 /// The profiles on `count` equally spaced heights: (y, n, φ, T, q).
