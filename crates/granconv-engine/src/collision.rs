@@ -8,9 +8,8 @@
 //! μ = m1 m2 / (m1 + m2) (μ = 1/2 for equal unit masses). The energy lost is
 //! (1 − r²) μ (v12·n)² / 2.
 //!
-//! A rough-disk rule adds a tangential impulse from the spins to the same
-//! [`Contact`] (the contact point's tangential velocity); the normal part
-//! stays this one.
+//! Rough disks add a tangential impulse from the contact points' relative
+//! velocity ([`tangential_impulse`]); the normal part stays this one.
 
 /// Restitution coefficient from the paper's dissipation parameter: r = 1 - 2q.
 pub fn restitution_from_q(q: f64) -> f64 {
@@ -40,6 +39,17 @@ pub fn reduced_mass(m1: f64, m2: f64) -> f64 {
 pub fn normal_impulse(c: &Contact, restitution: f64) -> (f64, f64) {
     let k = -(c.reduced_mass * (1.0 + restitution)) * c.vn;
     (k * c.nx, k * c.ny)
+}
+
+/// The tangential impulse of rough disks (docs/MODEL.md, "Rough disks"):
+/// with t = (−n_y, n_x) and the contact points' relative tangential
+/// velocity g_t = v12·t − (R1 ω1 + R2 ω2), disk 1 gets J_t t with
+/// J_t = −(1 + β) μ κ/(1 + κ) g_t (disk 2 −J_t t), and each disk's spin
+/// changes by Δω = −J_t / (κ m R): then g_t becomes −β g_t, and the
+/// energy lost is (1 − β²) μ κ/(1 + κ) g_t² / 2.
+#[inline(always)]
+pub fn tangential_impulse(reduced_mass: f64, gt: f64, tangential: f64, inertia: f64) -> f64 {
+    -(1.0 + tangential) * reduced_mass * inertia / (1.0 + inertia) * gt
 }
 
 #[cfg(test)]

@@ -40,6 +40,171 @@ pub trait ParticleKind: Clone + std::fmt::Debug + Serialize + for<'de> Deseriali
     fn permute(&mut self, order: &[u32]) {
         let _ = order;
     }
+    /// Normal restitution of the pair (i, j), given the global one (a
+    /// per-species-pair table may override it).
+    #[inline(always)]
+    fn restitution(&self, i: usize, j: usize, global: f64) -> f64 {
+        let _ = (i, j);
+        global
+    }
+    /// The tangential rule of rough disks, or None for smooth disks (no
+    /// spins, no tangential impulse: the branch folds away).
+    #[inline(always)]
+    fn roughness(&self) -> Option<Roughness> {
+        None
+    }
+    /// Species index of disk i (0 for one species).
+    #[inline(always)]
+    fn species(&self, i: usize) -> usize {
+        let _ = i;
+        0
+    }
+    /// Number of species.
+    #[inline(always)]
+    fn species_count(&self) -> usize {
+        1
+    }
+}
+
+/// What a thermal wall does to a rough disk's spin.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum WallSpin {
+    /// The wall is shear-free: it exerts no tangential force, so no torque,
+    /// and the spin is kept (the default; the base feeds rotation only
+    /// through the pair collisions).
+    #[default]
+    Keep,
+    /// The spin is drawn anew from the Gaussian at the wall temperature,
+    /// ω ~ N(0, T/I) (a wall that thermalises every degree of freedom).
+    Thermal,
+}
+
+/// The rough-disk rule (docs/MODEL.md, "Rough disks"): the tangential
+/// velocity of the contact points g_t becomes −β g_t; I = κ m R².
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Roughness {
+    /// β in [−1, 1]: −1 smooth, 0 sticking, +1 perfectly rough.
+    pub tangential: f64,
+    /// κ = I / (m R²) in (0, 1]; 1/2 for a uniform disk.
+    pub inertia: f64,
+    /// The thermal walls' rule for the spin.
+    pub wall_spin: WallSpin,
+}
+
+impl Roughness {
+    /// Checks β and κ.
+    pub fn check(&self) -> Result<(), String> {
+        if !(-1.0..=1.0).contains(&self.tangential) {
+            return Err(format!("the tangential restitution must be in [-1, 1], not {}", self.tangential));
+        }
+        if !(self.inertia > 0.0 && self.inertia <= 1.0) {
+            return Err(format!("the inertia I/(mR²) must be in (0, 1], not {}", self.inertia));
+        }
+        Ok(())
+    }
+}
+
+/// One disk's size and mass in a [`Mixture`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Grain {
+    pub radius: f64,
+    pub mass: f64,
+    pub inverse_mass: f64,
+    pub species: u32,
+}
+
+impl Grain {
+    pub fn new(diameter: f64, mass: f64, species: usize) -> Self {
+        Grain { radius: 0.5 * diameter, mass, inverse_mass: 1.0 / mass, species: species as u32 }
+    }
+}
+
+/// Disks of several species, each disk with its own diameter and mass
+/// (a species may have a distribution of sizes), optionally rough, with an
+/// optional restitution per species pair. One species of unit smooth disks
+/// gives [`Monodisperse`]'s trajectory bit for bit (tested).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Mixture {
+    /// Per disk, in current disk order.
+    pub grains: Vec<Grain>,
+    /// Number of species (every `Grain::species` is below it).
+    pub species: usize,
+    /// Restitution per species pair, row-major `species × species`,
+    /// symmetric; None where the global one applies.
+    pub pair_restitution: Option<Vec<f64>>,
+    pub roughness: Option<Roughness>,
+}
+
+impl ParticleKind for Mixture {
+    #[inline(always)]
+    fn radius(&self, i: usize) -> f64 {
+        self.grains[i].radius
+    }
+    #[inline(always)]
+    fn mass(&self, i: usize) -> f64 {
+        self.grains[i].mass
+    }
+    #[inline(always)]
+    fn inverse_mass(&self, i: usize) -> f64 {
+        self.grains[i].inverse_mass
+    }
+    #[inline(always)]
+    fn contact(&self, i: usize, j: usize) -> f64 {
+        self.grains[i].radius + self.grains[j].radius
+    }
+    fn max_diameter(&self) -> f64 {
+        self.grains.iter().map(|g| 2.0 * g.radius).fold(0.0, f64::max)
+    }
+    fn check(&self, n: usize) -> Result<(), String> {
+        if self.grains.len() != n {
+            return Err(format!("{} grains for {n} disks", self.grains.len()));
+        }
+        for g in &self.grains {
+            if !(g.radius > 0.0 && g.radius.is_finite()) {
+                return Err(format!("every diameter must be positive, not {}", 2.0 * g.radius));
+            }
+            if !(g.mass > 0.0 && g.mass.is_finite()) {
+                return Err(format!("every mass must be positive, not {}", g.mass));
+            }
+            if g.species as usize >= self.species {
+                return Err(format!("species {} of {} species", g.species, self.species));
+            }
+        }
+        if let Some(t) = &self.pair_restitution {
+            if t.len() != self.species * self.species {
+                return Err(format!("{} pair restitutions for {} species", t.len(), self.species));
+            }
+            if let Some(r) = t.iter().find(|r| !(0.0..=1.0).contains(*r)) {
+                return Err(format!("every pair restitution must be in [0, 1], not {r}"));
+            }
+        }
+        match &self.roughness {
+            Some(r) => r.check(),
+            None => Ok(()),
+        }
+    }
+    fn permute(&mut self, order: &[u32]) {
+        self.grains = order.iter().map(|&old| self.grains[old as usize]).collect();
+    }
+    #[inline(always)]
+    fn restitution(&self, i: usize, j: usize, global: f64) -> f64 {
+        match &self.pair_restitution {
+            None => global,
+            Some(t) => t[self.grains[i].species as usize * self.species + self.grains[j].species as usize],
+        }
+    }
+    #[inline(always)]
+    fn roughness(&self) -> Option<Roughness> {
+        self.roughness
+    }
+    #[inline(always)]
+    fn species(&self, i: usize) -> usize {
+        self.grains[i].species as usize
+    }
+    #[inline(always)]
+    fn species_count(&self) -> usize {
+        self.species
+    }
 }
 
 /// One species of disks of diameter σ = 1 and mass m = 1 (the paper's

@@ -51,7 +51,7 @@ pub mod state;
 pub use boundary::Wall;
 pub use disk::{Disk, DiskState};
 pub use init::InitError;
-pub use kind::{Monodisperse, ParticleKind, PerDiskMass};
+pub use kind::{Grain, Mixture, Monodisperse, ParticleKind, PerDiskMass, Roughness, WallSpin};
 pub use ledger::{CompensatedSum, Counters};
 pub use observer::Observer;
 pub use simulation::{Params, RunError, Simulation, Stop};

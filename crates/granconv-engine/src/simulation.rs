@@ -21,19 +21,19 @@
 
 use crate::boundary::{HorizontalWall, Side, SideWalls, Wall};
 use crate::calendar::Calendar;
-use crate::collision::{Contact, normal_impulse, reduced_mass};
+use crate::collision::{Contact, normal_impulse, reduced_mass, tangential_impulse};
 use crate::disk::{
     Disk, DiskState, EV_BOTTOM, EV_LEFT, EV_NONE, EV_RECHECK, EV_RIGHT, EV_TOP, EventCache, PX_UNIT, px_to_fixed,
 };
 use crate::flight::{pair_collision_candidate, time_to_leave_linear};
 use crate::init::{self, InitError};
-use crate::kind::{Monodisperse, ParticleKind};
+use crate::kind::{Monodisperse, ParticleKind, WallSpin};
 use crate::ledger::Counters;
 use crate::neighbors::{NeighborTable, ShellGrid};
 use crate::observer::Observer;
 use crate::state::{DiskSet, EngineState};
-use rand::SeedableRng;
 use rand::rngs::Xoshiro256PlusPlus;
+use rand::{RngExt, SeedableRng};
 
 /// Everything that defines a system, in the units of docs/MODEL.md
 /// (m = σ = T_base = 1).
@@ -144,8 +144,20 @@ impl<K: ParticleKind> Simulation<K> {
     fn start(params: Params, disks: Vec<Disk>, kind: K, rng: Xoshiro256PlusPlus) -> Self {
         let n = params.n;
         let last_collision = if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() };
+        let mut rng = rng;
+        // rough disks start with thermal spins, ω ~ N(0, T/I)
+        let spins = match kind.roughness() {
+            Some(rough) => (0..n)
+                .map(|k| {
+                    let r = kind.radius(k);
+                    let inertia = rough.inertia * kind.mass(k) * r * r;
+                    rng.sample::<f64, _>(rand_distr::StandardNormal) * (params.wall_temperature / inertia).sqrt()
+                })
+                .collect(),
+            None => Vec::new(),
+        };
         let state = EngineState {
-            disks: DiskSet { disks, events: vec![EventCache::NONE; n], last_collision, kind },
+            disks: DiskSet { disks, events: vec![EventCache::NONE; n], last_collision, spins, kind },
             rng,
             now: 0.0,
             counters: Counters::default(),
@@ -177,6 +189,9 @@ impl<K: ParticleKind> Simulation<K> {
         }
         if params.tc > 0.0 && set.last_collision.len() != n {
             return Err("the state has no collision times for the TC model".into());
+        }
+        if set.kind.roughness().is_some() != (set.spins.len() == n) {
+            return Err("the state's spins do not match its particle kind".into());
         }
         set.kind.check(n)?;
         let mut sim = Simulation::assemble(params, state);
@@ -289,13 +304,66 @@ impl<K: ParticleKind> Simulation<K> {
         DiskState { x, y: d.y + (d.vy - self.half_g * dt) * dt, vx, vy: d.vy - self.params.gravity * dt }
     }
 
-    /// Total energy Σ m (v²/2 + g y) at the current time.
+    /// Total energy Σ m (v²/2 + g y) + I ω²/2 at the current time.
     pub fn total_energy(&self) -> f64 {
-        (0..self.n())
+        let translational: f64 = (0..self.n())
             .map(|i| {
                 let s = self.state_at(i, self.state.now);
                 let m = self.kind().mass(i);
                 0.5 * m * (s.vx * s.vx + s.vy * s.vy) + m * self.params.gravity * s.y
+            })
+            .sum();
+        match self.kind().roughness() {
+            None => translational,
+            Some(_) => translational + self.rotational_energy(),
+        }
+    }
+
+    /// Angular velocity of disk i (0 for smooth disks; spins do not change
+    /// in free flight).
+    #[inline]
+    pub fn spin(&self, i: usize) -> f64 {
+        match self.kind().roughness() {
+            None => 0.0,
+            Some(_) => self.state.disks.spins[i],
+        }
+    }
+
+    /// Moment of inertia I = κ m R² of disk i (0 for smooth disks).
+    #[inline]
+    pub fn moment_of_inertia(&self, i: usize) -> f64 {
+        match self.kind().roughness() {
+            None => 0.0,
+            Some(rough) => {
+                let r = self.kind().radius(i);
+                rough.inertia * self.kind().mass(i) * r * r
+            }
+        }
+    }
+
+    /// Σ I ω² / 2 (0 for smooth disks).
+    pub fn rotational_energy(&self) -> f64 {
+        (0..self.n())
+            .map(|i| {
+                let w = self.spin(i);
+                0.5 * self.moment_of_inertia(i) * w * w
+            })
+            .sum()
+    }
+
+    /// Mean rotational temperature Σ I ω² / N (one degree of freedom per
+    /// disk; 0 for smooth disks).
+    pub fn rotational_temperature(&self) -> f64 {
+        2.0 * self.rotational_energy() / self.n() as f64
+    }
+
+    /// Total angular momentum about the origin, Σ m (x v_y − y v_x) + I ω,
+    /// now (conserved by pair collisions; a box's walls do not conserve it).
+    pub fn angular_momentum(&self) -> f64 {
+        (0..self.n())
+            .map(|i| {
+                let s = self.state_at(i, self.state.now);
+                self.kind().mass(i) * (s.x * s.vy - s.y * s.vx) + self.moment_of_inertia(i) * self.spin(i)
             })
             .sum()
     }
@@ -483,7 +551,18 @@ impl<K: ParticleKind> Simulation<K> {
         d.count = d.count.wrapping_add(1);
         let wall = if side == Side::Bottom { Wall::Bottom } else { Wall::Top };
         observer.wall_hit(wall, self.state.now, [vx, before], [vx, after]);
-        let gained = 0.5 * m * (after * after - before * before);
+        let mut gained = 0.5 * m * (after * after - before * before);
+        if let Some(rough) = self.state.disks.kind.roughness()
+            && rough.wall_spin == WallSpin::Thermal
+            && kind == HorizontalWall::Thermal
+        {
+            let inertia = rough.inertia * m * r * r;
+            let w = &mut self.state.disks.spins[i];
+            let new = self.state.rng.sample::<f64, _>(rand_distr::StandardNormal)
+                * (self.params.wall_temperature / inertia).sqrt();
+            gained += 0.5 * inertia * (new * new - *w * *w);
+            *w = new;
+        }
         let c = &mut self.state.counters;
         c.wall_collisions += 1;
         match side {
@@ -550,7 +629,7 @@ impl<K: ParticleKind> Simulation<K> {
         let (vxa, vxb) = (self.vx(i), self.vx(j));
         let vn = (vxa - vxb) * nx + (a.vy - b.vy) * ny;
         let kinetic_before = ma * vxa * vxa + ma * a.vy * a.vy + mb * vxb * vxb + mb * b.vy * b.vy;
-        let mut restitution = self.params.restitution;
+        let mut restitution = self.kind().restitution(i, j, self.params.restitution);
         let now = self.state.now;
         let last = &mut self.state.disks.last_collision;
         if !last.is_empty() {
@@ -563,7 +642,25 @@ impl<K: ParticleKind> Simulation<K> {
             last[j] = now;
         }
         let contact = Contact { nx, ny, vn, reduced_mass: reduced_mass(ma, mb) };
-        let (jx, jy) = normal_impulse(&contact, restitution);
+        let (mut jx, mut jy) = normal_impulse(&contact, restitution);
+        // rough disks: the tangential impulse from the contact points'
+        // relative velocity, and the spins it changes (folded away for
+        // smooth kinds)
+        let mut rotational_lost = 0.0;
+        if let Some(rough) = self.kind().roughness() {
+            let (ra, rb) = (self.kind().radius(i), self.kind().radius(j));
+            let (wa, wb) = (self.state.disks.spins[i], self.state.disks.spins[j]);
+            let (tx, ty) = (-ny, nx);
+            let gt = (vxa - vxb) * tx + (a.vy - b.vy) * ty - (ra * wa + rb * wb);
+            let jt = tangential_impulse(contact.reduced_mass, gt, rough.tangential, rough.inertia);
+            jx += jt * tx;
+            jy += jt * ty;
+            let (ia, ib) = (rough.inertia * ma * ra * ra, rough.inertia * mb * rb * rb);
+            let (wa2, wb2) = (wa - ra * jt / ia, wb - rb * jt / ib);
+            self.state.disks.spins[i] = wa2;
+            self.state.disks.spins[j] = wb2;
+            rotational_lost = 0.5 * ((ia * wa * wa + ib * wb * wb) - (ia * wa2 * wa2 + ib * wb2 * wb2));
+        }
         let jxq = px_to_fixed(jx);
         {
             let a = self.disk_mut(i);
@@ -581,6 +678,9 @@ impl<K: ParticleKind> Simulation<K> {
         let (vya, vyb) = (self.disk(i).vy, self.disk(j).vy);
         let kinetic_after = ma * vxa * vxa + ma * vya * vya + mb * vxb * vxb + mb * vyb * vyb;
         self.state.counters.dissipated.add(0.5 * (kinetic_before - kinetic_after));
+        if self.kind().roughness().is_some() {
+            self.state.counters.dissipated.add(rotational_lost);
+        }
         self.state.counters.pair_collisions += 1;
         self.predict(i);
         self.predict(j);

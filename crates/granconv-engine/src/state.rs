@@ -20,6 +20,8 @@ pub struct DiskSet<K = Monodisperse> {
     pub(crate) events: Vec<EventCache>,
     /// Time of each disk's last pair collision (TC model only; else empty).
     pub(crate) last_collision: Vec<f64>,
+    /// Angular velocity ω of each disk (rough disks only; else empty).
+    pub(crate) spins: Vec<f64>,
     /// Radius and mass per disk.
     pub(crate) kind: K,
 }
@@ -53,6 +55,9 @@ impl<K: ParticleKind> DiskSet<K> {
         self.events = order.iter().map(|&old| self.events[old as usize]).collect();
         if !self.last_collision.is_empty() {
             self.last_collision = order.iter().map(|&old| self.last_collision[old as usize]).collect();
+        }
+        if !self.spins.is_empty() {
+            self.spins = order.iter().map(|&old| self.spins[old as usize]).collect();
         }
         self.kind.permute(order);
     }
