@@ -340,7 +340,7 @@ fn a_run_started_from_another_runs_state_continues_its_disks_and_keeps_the_ledge
         let stderr = String::from_utf8_lossy(&r.stderr);
         assert_eq!(r.status.code(), Some(2), "{stderr}");
         assert!(
-            stderr.contains(&format!("`{key}`")) && stderr.contains("keeps N, the box and the side walls"),
+            stderr.contains(&format!("`{key}`")) && stderr.contains("keeps N, the box, the side walls and the species"),
             "{stderr}"
         );
         assert!(!out.exists());

@@ -261,6 +261,12 @@ impl Simulation {
     #[new]
     fn new(config: &str) -> PyResult<Self> {
         let config = config_from(config, "config", &[])?;
+        if granconv::species::Table::of(&config).is_some() {
+            let key = if config.species.is_empty() { "collisions.tangential" } else { "species" };
+            return Err(PyValueError::new_err(format!(
+                "`{key}`: granconv.Simulation (step by step) runs one species of smooth disks; run mixtures and rough disks with granconv.run"
+            )));
+        }
         let params = config.resolve().params;
         let mut engine = Engine::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
         engine.set_sample_interval(config.measure.sample_interval);
@@ -359,6 +365,7 @@ impl Simulation {
             MeasureConfig::grid_cells(m.grid),
             MeasureConfig::grid_cells(m.circulation_grid),
             MeasureConfig::grid_cells(m.correlation_grid),
+            false,
         ));
     }
 

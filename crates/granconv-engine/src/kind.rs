@@ -130,7 +130,8 @@ pub struct Mixture {
     /// Number of species (every `Grain::species` is below it).
     pub species: usize,
     /// Restitution per species pair, row-major `species × species`,
-    /// symmetric; None where the global one applies.
+    /// symmetric, NaN where the global one applies; None: the global one
+    /// for every pair.
     pub pair_restitution: Option<Vec<f64>>,
     pub roughness: Option<Roughness>,
 }
@@ -174,7 +175,7 @@ impl ParticleKind for Mixture {
             if t.len() != self.species * self.species {
                 return Err(format!("{} pair restitutions for {} species", t.len(), self.species));
             }
-            if let Some(r) = t.iter().find(|r| !(0.0..=1.0).contains(*r)) {
+            if let Some(r) = t.iter().find(|r| !(r.is_nan() || (0.0..=1.0).contains(*r))) {
                 return Err(format!("every pair restitution must be in [0, 1], not {r}"));
             }
         }
@@ -190,7 +191,10 @@ impl ParticleKind for Mixture {
     fn restitution(&self, i: usize, j: usize, global: f64) -> f64 {
         match &self.pair_restitution {
             None => global,
-            Some(t) => t[self.grains[i].species as usize * self.species + self.grains[j].species as usize],
+            Some(t) => {
+                let r = t[self.grains[i].species as usize * self.species + self.grains[j].species as usize];
+                if r.is_nan() { global } else { r }
+            }
         }
     }
     #[inline(always)]

@@ -165,7 +165,13 @@ impl<K: ParticleKind> Simulation<K> {
             sample_interval: f64::INFINITY,
             samples_taken: 0,
             next_renumbering: 0,
+            species_pairs: Vec::new(),
         };
+        let species = state.disks.kind.species_count();
+        let mut state = state;
+        if species > 1 {
+            state.species_pairs = vec![0; species * species];
+        }
         let mut sim = Simulation::assemble(params, state);
         for i in 0..n {
             sim.rebuild_shell(i);
@@ -192,6 +198,10 @@ impl<K: ParticleKind> Simulation<K> {
         }
         if set.kind.roughness().is_some() != (set.spins.len() == n) {
             return Err("the state's spins do not match its particle kind".into());
+        }
+        let species = set.kind.species_count();
+        if state.species_pairs.len() != if species > 1 { species * species } else { 0 } {
+            return Err("the state's species-pair counts do not match its particle kind".into());
         }
         set.kind.check(n)?;
         let mut sim = Simulation::assemble(params, state);
@@ -317,6 +327,12 @@ impl<K: ParticleKind> Simulation<K> {
             None => translational,
             Some(_) => translational + self.rotational_energy(),
         }
+    }
+
+    /// Pair collisions so far per species pair, row-major species ×
+    /// species, counted at [min, max] (empty for one species).
+    pub fn species_pair_collisions(&self) -> &[u64] {
+        &self.state.species_pairs
     }
 
     /// Angular velocity of disk i (0 for smooth disks; spins do not change
@@ -682,6 +698,11 @@ impl<K: ParticleKind> Simulation<K> {
             self.state.counters.dissipated.add(rotational_lost);
         }
         self.state.counters.pair_collisions += 1;
+        let species = self.kind().species_count();
+        if species > 1 {
+            let (a, b) = (self.kind().species(i), self.kind().species(j));
+            self.state.species_pairs[a.min(b) * species + a.max(b)] += 1;
+        }
         self.predict(i);
         self.predict(j);
     }

@@ -78,6 +78,9 @@ pub struct EngineState<K = Monodisperse> {
     pub(crate) sample_interval: f64,
     pub(crate) samples_taken: u64,
     pub(crate) next_renumbering: u64,
+    /// Pair collisions per species pair (row-major species × species,
+    /// counted at [min, max]); empty for one species.
+    pub(crate) species_pairs: Vec<u64>,
 }
 
 impl<K: ParticleKind> EngineState<K> {

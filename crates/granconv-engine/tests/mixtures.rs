@@ -30,7 +30,8 @@ fn params(sides: SideWalls, bottom: HorizontalWall, restitution: f64, gravity: f
 
 /// Every fifth disk (by id) large: diameter 2, mass 4; the others unit disks.
 fn binary(n: usize, roughness: Option<Roughness>) -> Mixture {
-    let grains = (0..n).map(|k| if k.is_multiple_of(5) { Grain::new(2.0, 4.0, 1) } else { Grain::new(1.0, 1.0, 0) }).collect();
+    let grains =
+        (0..n).map(|k| if k.is_multiple_of(5) { Grain::new(2.0, 4.0, 1) } else { Grain::new(1.0, 1.0, 0) }).collect();
     Mixture { grains, species: 2, pair_restitution: None, roughness }
 }
 

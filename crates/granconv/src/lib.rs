@@ -12,12 +12,14 @@
 //! measurements (it changes nothing in the results):
 //!
 //! ```
-//! use granconv::engine::{Observer, Simulation, Wall};
+//! use granconv::engine::{Observer, ParticleKind, Wall};
 //! use granconv::run::{Hooks, execute_observed};
 //!
 //! #[derive(Default)]
 //! struct BaseHits(u64);
-//! impl Observer for BaseHits {
+//! // generic over the particle kind, so that it can watch any run (one
+//! // species of unit disks, or a mixture)
+//! impl<K: ParticleKind> Observer<K> for BaseHits {
 //!     fn wall_hit(&mut self, wall: Wall, _t: f64, _before: [f64; 2], _after: [f64; 2]) {
 //!         if wall == Wall::Bottom { self.0 += 1 }
 //!     }
@@ -43,6 +45,7 @@ pub mod observe;
 pub mod plot;
 pub mod run;
 pub mod run_folder;
+pub mod species;
 pub mod sweep;
 pub mod theory;
 pub mod validate;

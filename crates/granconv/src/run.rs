@@ -6,9 +6,12 @@
 //! per particle instead. The run is cut into chunks only to report progress:
 //! stopping and resuming the event loop does not change the trajectory.
 
-use crate::engine::{Counters, EngineState, InitError, Observer, RunError, Simulation, Stop};
+use crate::engine::{
+    Counters, EngineState, InitError, Mixture, Monodisperse, Observer, ParticleKind, RunError, Simulation, Stop,
+};
 use crate::io::config::MeasureConfig;
 use crate::io::config::{Config, Resolved};
+use crate::io::frame::Frame;
 use crate::observe::fields::{FieldSampler, Measurements};
 use serde::Serialize;
 use std::time::Instant;
@@ -55,7 +58,7 @@ pub enum JobError {
 
 /// Receives particle snapshots during the measured cycles.
 pub trait SnapshotSink {
-    fn frame(&mut self, sim: &Simulation) -> std::io::Result<()>;
+    fn frame(&mut self, frame: &Frame) -> std::io::Result<()>;
 }
 
 /// The scalar measurements of a run, each with its standard error.
@@ -165,6 +168,82 @@ pub struct PlateReport {
     pub power_per_length_err: f64,
 }
 
+/// One species of a mixture in summary.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct SpeciesReport {
+    pub name: String,
+    pub count: usize,
+    pub fraction: f64,
+    /// Mean, smallest and largest diameter.
+    pub diameter: f64,
+    pub diameter_min: f64,
+    pub diameter_max: f64,
+    /// Mean mass.
+    pub mass: f64,
+    /// Σ m v² / 2N_s over the box, window means with block errors.
+    pub temperature: f64,
+    pub temperature_err: f64,
+    /// Σ I ω² / N_s (rough disks).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotational_temperature: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotational_temperature_err: Option<f64>,
+    pub mean_height: f64,
+    pub mean_height_err: f64,
+}
+
+/// What summary.json says of a mixture or of rough disks.
+#[derive(Clone, Debug, Serialize)]
+pub struct MixtureReport {
+    /// Σ m v² / 2N and (rough disks) Σ I ω² / N, window means.
+    pub translational_temperature: f64,
+    pub translational_temperature_err: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotational_temperature: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotational_temperature_err: Option<f64>,
+    /// Rotational energy Σ I ω² / 2 at the end.
+    pub rotational_energy: f64,
+    pub species: Vec<SpeciesReport>,
+}
+
+impl MixtureReport {
+    fn of(
+        table: &crate::species::Table,
+        m: &crate::observe::species::SpeciesMeasurements,
+        rotational_energy: f64,
+    ) -> Self {
+        let rough = table.roughness.is_some();
+        MixtureReport {
+            translational_temperature: m.gas_translational_temperature.mean,
+            translational_temperature_err: m.gas_translational_temperature.err,
+            rotational_temperature: rough.then_some(m.gas_rotational_temperature.mean),
+            rotational_temperature_err: rough.then_some(m.gas_rotational_temperature.err),
+            rotational_energy,
+            species: table
+                .species
+                .iter()
+                .enumerate()
+                .map(|(k, s)| SpeciesReport {
+                    name: s.name.clone(),
+                    count: s.count,
+                    fraction: s.fraction,
+                    diameter: s.mean_diameter(),
+                    diameter_min: s.diameter[0],
+                    diameter_max: s.diameter[1],
+                    mass: s.mean_mass(),
+                    temperature: m.translational_temperature[k].mean,
+                    temperature_err: m.translational_temperature[k].err,
+                    rotational_temperature: rough.then_some(m.rotational_temperature_of[k].mean),
+                    rotational_temperature_err: rough.then_some(m.rotational_temperature_of[k].err),
+                    mean_height: m.mean_height[k].mean,
+                    mean_height_err: m.mean_height[k].err,
+                })
+                .collect(),
+        }
+    }
+}
+
 /// Everything a run reports (summary.json).
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
@@ -200,6 +279,9 @@ pub struct Summary {
     /// The vibrating base's numbers (absent for other bases).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plate: Option<PlateReport>,
+    /// Species and spins (absent for one species of unit smooth disks).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mixture: Option<MixtureReport>,
     #[serde(flatten)]
     pub measured: MeasuredScalars,
     /// The resolved config the run used.
@@ -215,7 +297,7 @@ pub fn thread_cpu_seconds() -> f64 {
 }
 
 /// The clock of the run: collisions per particle so far.
-fn clock(sim: &Simulation, pairs: bool) -> f64 {
+fn clock<K: ParticleKind>(sim: &Simulation<K>, pairs: bool) -> f64 {
     let c = sim.counters();
     if pairs { 2.0 * c.pair_collisions as f64 / sim.n() as f64 } else { c.wall_collisions as f64 / sim.n() as f64 }
 }
@@ -237,7 +319,7 @@ pub struct RunState {
     /// formats cannot).
     #[serde(with = "config_as_toml")]
     pub config: Config,
-    pub engine: EngineState,
+    pub engine: SavedEngine,
     /// The measurements so far (None during the warm-up).
     pub sampler: Option<FieldSampler>,
     /// The next cycle to complete, counting warm-up cycles from 1.
@@ -248,6 +330,68 @@ pub struct RunState {
     /// Enskog's collisions per particle per unit time at the start: the
     /// yardstick of the inelastic-collapse guard.
     pub reference_rate: Option<f64>,
+}
+
+/// The engine's ground state, of whichever particle kind the config asks
+/// for.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub enum SavedEngine {
+    /// One species of unit smooth disks.
+    Monodisperse(EngineState<Monodisperse>),
+    /// Species, sizes, masses, spins.
+    Mixture(EngineState<Mixture>),
+}
+
+/// The particle kinds a run can have, and their saved states.
+pub trait RunKind: ParticleKind {
+    fn save(state: EngineState<Self>) -> SavedEngine;
+    fn restore(saved: SavedEngine) -> Result<EngineState<Self>, String>;
+}
+
+impl RunKind for Monodisperse {
+    fn save(state: EngineState<Self>) -> SavedEngine {
+        SavedEngine::Monodisperse(state)
+    }
+    fn restore(saved: SavedEngine) -> Result<EngineState<Self>, String> {
+        match saved {
+            SavedEngine::Monodisperse(s) => Ok(s),
+            SavedEngine::Mixture(_) => {
+                Err("the checkpoint holds a mixture, the config one species of unit disks".into())
+            }
+        }
+    }
+}
+
+impl RunKind for Mixture {
+    fn save(state: EngineState<Self>) -> SavedEngine {
+        SavedEngine::Mixture(state)
+    }
+    fn restore(saved: SavedEngine) -> Result<EngineState<Self>, String> {
+        match saved {
+            SavedEngine::Mixture(s) => Ok(s),
+            SavedEngine::Monodisperse(_) => {
+                Err("the checkpoint holds one species of unit disks, the config a mixture or rough disks".into())
+            }
+        }
+    }
+}
+
+impl SavedEngine {
+    /// The counters at the time the state was saved.
+    pub fn counters(&self) -> &Counters {
+        match self {
+            SavedEngine::Monodisperse(s) => s.counters(),
+            SavedEngine::Mixture(s) => s.counters(),
+        }
+    }
+    /// Every disk's position and velocity, in the order of their ids.
+    pub fn disk_states(self, config: &Config) -> Result<Vec<crate::engine::DiskState>, String> {
+        let params = config.resolve().params;
+        Ok(match self {
+            SavedEngine::Monodisperse(s) => Simulation::from_state(params, s)?.disk_states(),
+            SavedEngine::Mixture(s) => Simulation::from_state(params, s)?.disk_states(),
+        })
+    }
 }
 
 mod config_as_toml {
@@ -314,7 +458,7 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, hooks: Hooks) -> 
 /// is, and cannot change the run (the same config gives the same results
 /// with or without it). Several observers go in as a tuple. After a
 /// resume it sees only what happens after the checkpoint.
-pub fn execute_observed<O: Observer>(
+pub fn execute_observed<O: Observer<Monodisperse> + Observer<Mixture>>(
     config: &Config,
     resume: Option<RunState>,
     hooks: Hooks,
@@ -338,17 +482,38 @@ pub enum Start {
     From(Vec<crate::engine::DiskState>),
 }
 
-/// [`execute_observed`] from any [`Start`].
-pub fn execute_start<O: Observer>(
+/// [`execute_observed`] from any [`Start`]. The particle kind follows
+/// from the config: one species of unit smooth disks runs on the
+/// zero-sized [`Monodisperse`], species or rough disks on [`Mixture`].
+pub fn execute_start<O: Observer<Monodisperse> + Observer<Mixture>>(
     config: &Config,
+    start: Start,
+    hooks: Hooks,
+    observer: &mut O,
+) -> Result<RunResult, JobError> {
+    crate::memory::check(config).map_err(|e| JobError::Memory(e.to_string()))?;
+    match crate::species::Table::of(config) {
+        None => drive(config, Monodisperse, None, start, hooks, observer),
+        Some(table) => {
+            let kind = table.mixture();
+            drive(config, kind, Some(&table), start, hooks, observer)
+        }
+    }
+}
+
+/// The run on particle kind `K`.
+fn drive<K: RunKind, O: Observer<K>>(
+    config: &Config,
+    kind: K,
+    table: Option<&crate::species::Table>,
     start: Start,
     mut hooks: Hooks,
     observer: &mut O,
 ) -> Result<RunResult, JobError> {
-    crate::memory::check(config).map_err(|e| JobError::Memory(e.to_string()))?;
     let Resolved { params, q, qn } = config.resolve();
+    let names = table.map(|t| t.names());
     let wall_start = Instant::now();
-    let fresh = |mut sim: Simulation| {
+    let fresh = |mut sim: Simulation<K>| {
         sim.set_sample_interval(config.measure.sample_interval);
         // the yardstick of the collapse guard: Enskog's collision rate
         // of the initial state
@@ -357,13 +522,12 @@ pub fn execute_start<O: Observer>(
         (sim, None, 1, 0.0, 0.0, Some(omega))
     };
     let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match start {
-        Start::Fresh => fresh(Simulation::new(params.clone())?),
-        Start::From(states) => {
-            fresh(Simulation::from_disk_states(params.clone(), crate::engine::Monodisperse, &states)?)
-        }
+        Start::Fresh => fresh(Simulation::with_kind(params.clone(), kind)?),
+        Start::From(states) => fresh(Simulation::from_disk_states(params.clone(), kind, &states)?),
         Start::Resume(r) => {
             let r = *r;
-            let sim = Simulation::from_state(params.clone(), r.engine).map_err(JobError::BadCheckpoint)?;
+            let engine = K::restore(r.engine).map_err(JobError::BadCheckpoint)?;
+            let sim = Simulation::from_state(params.clone(), engine).map_err(JobError::BadCheckpoint)?;
             (sim, r.sampler, r.next_cycle, r.cpu_seconds, r.wall_seconds, r.reference_rate)
         }
     };
@@ -375,9 +539,9 @@ pub fn execute_start<O: Observer>(
     let chunk = (total as f64 / 400.0).clamp(0.01, 0.25) * cycle;
     let m = &config.measure;
     let state_of =
-        |sim: &Simulation, sampler: &Option<FieldSampler>, next_cycle: u64, reference_rate: Option<f64>| RunState {
+        |sim: &Simulation<K>, sampler: &Option<FieldSampler>, next_cycle: u64, reference_rate: Option<f64>| RunState {
             config: config.clone(),
-            engine: sim.state(),
+            engine: K::save(sim.state()),
             sampler: sampler.clone(),
             next_cycle,
             cpu_seconds: cpu_before + thread_cpu_seconds() - cpu_start,
@@ -391,6 +555,7 @@ pub fn execute_start<O: Observer>(
                 MeasureConfig::grid_cells(m.grid),
                 MeasureConfig::grid_cells(m.circulation_grid),
                 MeasureConfig::grid_cells(m.correlation_grid),
+                table.is_some(),
             ));
         }
         let phase = if k <= warmup { Phase::Warmup } else { Phase::Measure };
@@ -437,7 +602,7 @@ pub fn execute_start<O: Observer>(
                 && measured.is_multiple_of(m.snapshot_every as u64)
                 && let Some(sink) = hooks.snapshots.as_deref_mut()
             {
-                sink.frame(&sim).map_err(JobError::Snapshot)?;
+                sink.frame(&Frame::of(&sim, names.as_deref())).map_err(JobError::Snapshot)?;
             }
         }
         let every = config.run.checkpoint_every;
@@ -496,6 +661,9 @@ pub fn execute_start<O: Observer>(
             power_per_length: measurements.heat_flux_base.mean,
             power_per_length_err: measurements.heat_flux_base.err,
         }),
+        mixture: table
+            .zip(measurements.species.as_ref())
+            .map(|(t, m)| MixtureReport::of(t, m, sim.rotational_energy())),
         measured: MeasuredScalars::of(&measurements, config.walls.sides == crate::boundary::SideWalls::Periodic),
         config: config.clone(),
     };

@@ -12,7 +12,6 @@ use crate::error::Error;
 use crate::io::config::{Config, SnapshotFormat, SnapshotPrecision};
 use crate::io::output::{OutputDir, write_atomic};
 use crate::run::{Hooks, JobError, Progress, RunResult, RunState, SnapshotSink, Start, Summary, execute_start};
-use granconv_engine::Simulation;
 use granconv_engine::boundary::SideWalls;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -32,6 +31,8 @@ pub const FIELDS_NPZ: &str = "fields.npz";
 pub const FIELDS_VTI: &str = "fields.vti";
 /// Horizontal averages of the mean fields.
 pub const PROFILES_CSV: &str = "profiles.csv";
+/// A mixture's horizontal averages per species.
+pub const SPECIES_PROFILES_CSV: &str = "species-profiles.csv";
 /// One line per averaging window.
 pub const WINDOWS_CSV: &str = "windows.csv";
 /// Particle snapshots (LAMMPS dump text, read by OVITO).
@@ -140,9 +141,11 @@ pub fn extend(dir: &Path, cycles: u64) -> Result<RunState, Error> {
 pub fn start_from(dir: &Path) -> Result<(Config, Vec<granconv_engine::DiskState>), Error> {
     let state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| Error::Input(e.to_string()))?;
     let config = state.config.clone();
-    let sim = Simulation::from_state(config.resolve().params, state.engine)
+    let states = state
+        .engine
+        .disk_states(&config)
         .map_err(|e| Error::Input(format!("the checkpoint in {} does not fit its config: {e}", dir.display())))?;
-    Ok((config, sim.disk_states()))
+    Ok((config, states))
 }
 
 /// Checks that a run of `config` can start from the state of a run of `source`.
@@ -156,12 +159,15 @@ pub fn check_same_system(config: &Config, source: &Config, dir: &Path) -> Result
         Some(("system.aspect_ratio", a.aspect_ratio.to_string(), b.aspect_ratio.to_string()))
     } else if config.walls.sides != source.walls.sides {
         Some(("walls.sides", config.walls.sides.to_string(), source.walls.sides.to_string()))
+    } else if config.species != source.species {
+        let names = |c: &Config| format!("{:?}", c.species.iter().map(|s| s.name.as_str()).collect::<Vec<_>>());
+        Some(("species", names(config), names(source)))
     } else {
         None
     };
     match differs {
         Some((key, new, old)) => Err(Error::Input(format!(
-            "`{key}` = {new}, but the run in {} has {old}: a run started from another run's state keeps N, the box and the side walls",
+            "`{key}` = {new}, but the run in {} has {old}: a run started from another run's state keeps N, the box, the side walls and the species",
             dir.display()
         ))),
         None => Ok(()),
@@ -223,15 +229,15 @@ enum DumpFile {
 }
 
 impl SnapshotSink for DumpFile {
-    fn frame(&mut self, sim: &Simulation) -> std::io::Result<()> {
+    fn frame(&mut self, frame: &crate::io::frame::Frame) -> std::io::Result<()> {
         match self {
             DumpFile::Lammps { writer, single } => {
-                crate::io::dump::write_frame_with(writer, sim, *single)?;
+                crate::io::dump::write(writer, frame, *single)?;
                 // a frame is on disk before any later checkpoint says it was written
                 writer.flush()?;
                 writer.get_ref().sync_all()
             }
-            DumpFile::Gsd(w) => w.frame(sim),
+            DumpFile::Gsd(w) => w.write(frame),
         }
     }
 }
@@ -387,11 +393,21 @@ pub fn write_results(dir: &mut OutputDir, result: &RunResult, no_plots: bool) ->
     let m = &result.measurements;
     let comment = provenance(s);
     let metadata = serde_json::to_string(s).map_err(|e| Error::Failure(e.to_string()))?;
-    let npz = crate::io::npz::fields_npz(m, &metadata)
+    let names = crate::species::Table::of(&s.config).map(|t| t.names()).unwrap_or_default();
+    let npz = crate::io::npz::fields_npz(m, &names, &metadata)
         .map_err(|e| Error::Failure(format!("cannot encode {FIELDS_NPZ}: {e}")))?;
     dir.write(FIELDS_NPZ, &npz)?;
-    dir.write(FIELDS_VTI, crate::io::vti::fields_vti(&m.fields, &comment).as_bytes())?;
+    let species = m.species.as_ref().map(|sp| (names.as_slice(), sp));
+    dir.write(FIELDS_VTI, crate::io::vti::fields_vti(&m.fields, species, &comment).as_bytes())?;
     dir.write(PROFILES_CSV, crate::io::csv::profiles_csv(&m.fields.profiles(), &comment).as_bytes())?;
+    if let Some(sp) = &m.species {
+        let rows = sp.profiles(&names);
+        dir.write(SPECIES_PROFILES_CSV, crate::io::csv::species_profiles_csv(&rows, &comment).as_bytes())?;
+        if !no_plots {
+            crate::plot::species_pictures(dir.path(), &m.fields, sp, &names, &rows, &format!("qN = {}", s.qn))
+                .map_err(|e| Error::Failure(format!("cannot draw the pictures: {e}")))?;
+        }
+    }
     dir.write(WINDOWS_CSV, crate::io::csv::windows_csv(&m.windows, &comment).as_bytes())?;
     if !no_plots {
         let title = format!("qN = {}", s.qn);

@@ -86,7 +86,7 @@ mod tests {
         let sim = crate::engine::Simulation::new(config.resolve().params).unwrap();
         RunState {
             config,
-            engine: sim.state(),
+            engine: crate::run::SavedEngine::Monodisperse(sim.state()),
             sampler: None,
             next_cycle: 3,
             cpu_seconds: 1.5,

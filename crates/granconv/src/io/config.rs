@@ -20,6 +20,56 @@ pub struct Config {
     pub run: RunConfig,
     pub measure: MeasureConfig,
     pub engine: EngineConfig,
+    /// The species of a mixture (`[[species]]`, docs/MODEL.md "Mixtures
+    /// and rough disks"); none given is one species of unit disks.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub species: Vec<SpeciesConfig>,
+}
+
+/// One species of a mixture.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeciesConfig {
+    /// A name for tables, fields and pictures (letters, digits, `_`, `-`).
+    pub name: String,
+    /// Number fraction (normalised over the species; default 1).
+    #[serde(default = "one")]
+    pub fraction: f64,
+    /// Diameter in σ (default 1); or give `diameter_range`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diameter: Option<f64>,
+    /// Diameters spread evenly over [min, max] (a continuous size
+    /// distribution, uniform in d), instead of one `diameter`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub diameter_range: Option<[f64; 2]>,
+    /// Mass of each disk in m (default: d², disks of one material).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// The restitution of one pair of species (`[[collisions.pair_restitution]]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairRestitution {
+    /// Two species names (the same name twice for like pairs).
+    pub species: [String; 2],
+    /// Normal restitution r of that pair, in (0, 1].
+    pub restitution: f64,
+}
+
+/// What a thermal wall does to a rough disk's spin.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum SpinAtWalls {
+    /// Shear-free walls exert no torque: the spin is kept (the default).
+    #[default]
+    Keep,
+    /// The spin is drawn anew at the wall temperature.
+    Thermal,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -142,11 +192,44 @@ pub struct CollisionsConfig {
     /// collision is elastic when either disk collided less than `tc` ago.
     /// 0 (the default) turns it off.
     pub tc: f64,
+    /// Rough disks: tangential restitution β in [−1, 1] (−1 smooth, the
+    /// default; 0 sticking; +1 perfectly rough).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tangential: Option<f64>,
+    /// Rough disks: κ = I / (m R²) in (0, 1] (default 0.5, a uniform disk).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub inertia: Option<f64>,
+    /// Rough disks: the thermal walls keep the spin (default) or redraw it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spin_at_walls: Option<SpinAtWalls>,
+    /// Restitution per pair of species; other pairs use the global one.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub pair_restitution: Vec<PairRestitution>,
 }
 
 impl Default for CollisionsConfig {
     fn default() -> Self {
-        CollisionsConfig { qn: None, q: None, pairs: true, tc: 0.0 }
+        CollisionsConfig {
+            qn: None,
+            q: None,
+            pairs: true,
+            tc: 0.0,
+            tangential: None,
+            inertia: None,
+            spin_at_walls: None,
+            pair_restitution: Vec::new(),
+        }
+    }
+}
+
+impl CollisionsConfig {
+    /// β (−1, smooth, unless given).
+    pub fn tangential(&self) -> f64 {
+        self.tangential.unwrap_or(-1.0)
+    }
+    /// Whether the disks are rough (β > −1).
+    pub fn rough(&self) -> bool {
+        self.tangential() > -1.0
     }
 }
 
@@ -345,6 +428,11 @@ impl Config {
         if self.collisions.q.is_none() && self.collisions.qn.is_none() {
             self.collisions.qn = Some(DEFAULT_QN);
         }
+        if self.collisions.rough() {
+            let c = &mut self.collisions;
+            c.inertia = Some(c.inertia.unwrap_or(0.5));
+            c.spin_at_walls = Some(c.spin_at_walls.unwrap_or_default());
+        }
         if let Some(plate) = self.walls.plate() {
             let w = &mut self.walls;
             w.waveform = Some(plate.waveform);
@@ -420,10 +508,14 @@ impl Config {
         }
     }
 
-    /// Height of the box: N π / 4 = φ W L with W = aspect · L.
+    /// Height of the box: N π / 4 = φ W L with W = aspect · L (for a
+    /// mixture, N π ⟨d²⟩ / 4 = φ W L with the disks' own diameters).
     pub fn height(&self) -> f64 {
         let s = &self.system;
-        (s.n as f64 * std::f64::consts::PI / (4.0 * s.area_fraction * s.aspect_ratio)).sqrt()
+        match crate::species::Table::of(self) {
+            None => (s.n as f64 * std::f64::consts::PI / (4.0 * s.area_fraction * s.aspect_ratio)).sqrt(),
+            Some(t) => (t.disk_area() / (s.area_fraction * s.aspect_ratio)).sqrt(),
+        }
     }
 
     pub fn width(&self) -> f64 {
@@ -511,6 +603,7 @@ impl Config {
         if c.tc < 0.0 {
             return bad("collisions.tc", format!("must be 0 (off) or positive (got {})", c.tc));
         }
+        crate::species::validate(self)?;
         let r = &self.run;
         finite("run.cycle", r.cycle)?;
         if r.cycle <= 0.0 {
@@ -573,12 +666,21 @@ impl Config {
                 ),
             );
         }
-        if self.walls.sides == SideWalls::Periodic && w < 3.0 * (1.0 + 2.0 * self.engine.shell) {
+        let largest = crate::species::Table::of(self).map_or(1.0, |t| t.max_diameter());
+        if h < largest || w < largest {
+            return bad(
+                "system.n",
+                format!(
+                    "gives a box of {w:.3} x {h:.3}, smaller than the largest disk ({largest}): raise system.n or lower system.area_fraction"
+                ),
+            );
+        }
+        if self.walls.sides == SideWalls::Periodic && w < 3.0 * (largest + 2.0 * self.engine.shell) {
             return bad(
                 "walls.sides",
                 format!(
                     "periodic sides need a box at least {:.2} wide (3 neighbour cells), this one is {w:.3}: raise system.n or system.aspect_ratio",
-                    3.0 * (1.0 + 2.0 * self.engine.shell)
+                    3.0 * (largest + 2.0 * self.engine.shell)
                 ),
             );
         }
@@ -715,6 +817,9 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("collisions.q", "q; or qn = q·N (give one of the two); r = 1 - 2q"),
     ("collisions.pairs", "false: ideal gas, disks do not collide"),
     ("collisions.tc", "TC model time (0: off)"),
+    ("collisions.tangential", "rough disks: β in [-1, 1]; -1 smooth, 0 sticking, 1 perfectly rough"),
+    ("collisions.inertia", "rough disks: κ = I/(m R²) in (0, 1]; 0.5 uniform disk"),
+    ("collisions.spin_at_walls", "rough disks: keep | thermal (what a thermal wall does to the spin)"),
     ("run.seed", "random seed: same config and seed, same results bit for bit"),
     ("run.cycle", "collisions per particle in one cycle (c = 2·pairs/N)"),
     ("run.warmup_cycles", "cycles before measuring"),

@@ -3,6 +3,7 @@
 //! which run made them; read with `pd.read_csv(path, comment="#")`.
 
 use crate::observe::fields::{ProfileRow, WindowRecord};
+use crate::observe::species::SpeciesProfileRow;
 use std::fmt::Write;
 
 fn value(v: f64) -> String {
@@ -15,6 +16,17 @@ pub fn profiles_csv(rows: &[ProfileRow], comment: &str) -> String {
         let fields =
             [r.height, r.density, r.area_fraction, r.temperature_x, r.temperature_y, r.temperature, r.ux, r.uy];
         let _ = writeln!(s, "{}", fields.map(value).join(","));
+    }
+    s
+}
+
+/// species-profiles.csv: one row per species and height (long format:
+/// `df.pivot(index="height", columns="species", values="density")`).
+pub fn species_profiles_csv(rows: &[SpeciesProfileRow], comment: &str) -> String {
+    let mut s = format!("# {comment}\nspecies,height,density,area_fraction,T,T_rot\n");
+    for r in rows {
+        let fields = [r.height, r.density, r.area_fraction, r.temperature, r.rotational_temperature];
+        let _ = writeln!(s, "{},{}", r.species, fields.map(value).join(","));
     }
     s
 }

@@ -3,36 +3,75 @@
 //! disk number of the initial state as the id, the pair collision count as
 //! the timestep.
 
-use crate::boundary::{HorizontalWall, SideWalls};
-use crate::engine::Simulation;
+use crate::engine::{ParticleKind, Simulation};
+use crate::io::frame::Frame;
 use std::io::Write;
 
-/// One frame with every bit of the numbers (Rust's shortest round-trip form).
-pub fn write_frame(out: &mut impl Write, sim: &Simulation) -> std::io::Result<()> {
-    write_frame_with(out, sim, false)
+/// One frame of a monodisperse simulation with every bit of the numbers
+/// (Rust's shortest round-trip form).
+pub fn write_frame<K: ParticleKind>(out: &mut impl Write, sim: &Simulation<K>) -> std::io::Result<()> {
+    write(out, &Frame::of(sim, None), false)
 }
 
 /// One frame; `single`: the numbers in single precision (shorter files).
-pub fn write_frame_with(out: &mut impl Write, sim: &Simulation, single: bool) -> std::io::Result<()> {
-    let p = sim.params();
-    let x_bounds = if p.sides == SideWalls::Periodic { "pp" } else { "ff" };
-    writeln!(out, "ITEM: TIMESTEP\n{}", sim.counters().pair_collisions)?;
-    writeln!(out, "ITEM: TIME\n{}", sim.time())?;
-    if let HorizontalWall::Vibrating(plate) = p.bottom {
+/// A mixture's frame has each disk's species as its type (1, 2, … in the
+/// order of `[[species]]`), its radius and a `mass` column; rough disks
+/// also `omegaz`, the angular velocity (OVITO: Angular Velocity.Z).
+pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Result<()> {
+    let x_bounds = if frame.periodic { "pp" } else { "ff" };
+    writeln!(out, "ITEM: TIMESTEP\n{}", frame.pair_collisions)?;
+    writeln!(out, "ITEM: TIME\n{}", frame.time)?;
+    if let Some(y) = frame.plate_position {
         // the plate's height y_p (OVITO and granconv's reader skip the section)
-        writeln!(out, "ITEM: PLATE POSITION\n{}", plate.position(sim.time()))?;
+        writeln!(out, "ITEM: PLATE POSITION\n{y}")?;
     }
-    writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", sim.n())?;
-    writeln!(out, "ITEM: BOX BOUNDS {x_bounds} ff pp\n0 {}\n0 {}\n-0.5 0.5", p.width, p.height)?;
-    writeln!(out, "ITEM: ATOMS id type x y z vx vy vz radius")?;
-    let mut rows: Vec<(u32, usize)> = (0..sim.n()).map(|i| (sim.disk_id(i), i)).collect();
-    rows.sort_unstable();
-    for (id, i) in rows {
-        let s = sim.state_at(i, sim.time());
-        if single {
-            writeln!(out, "{} 1 {} {} 0 {} {} 0 0.5", id + 1, s.x as f32, s.y as f32, s.vx as f32, s.vy as f32)?;
-        } else {
-            writeln!(out, "{} 1 {} {} 0 {} {} 0 0.5", id + 1, s.x, s.y, s.vx, s.vy)?;
+    writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", frame.disks.len())?;
+    writeln!(out, "ITEM: BOX BOUNDS {x_bounds} ff pp\n0 {}\n0 {}\n-0.5 0.5", frame.width, frame.height)?;
+    match &frame.grains {
+        None => {
+            writeln!(out, "ITEM: ATOMS id type x y z vx vy vz radius")?;
+            for (id, s) in frame.disks.iter().enumerate() {
+                if single {
+                    writeln!(
+                        out,
+                        "{} 1 {} {} 0 {} {} 0 0.5",
+                        id + 1,
+                        s.x as f32,
+                        s.y as f32,
+                        s.vx as f32,
+                        s.vy as f32
+                    )?;
+                } else {
+                    writeln!(out, "{} 1 {} {} 0 {} {} 0 0.5", id + 1, s.x, s.y, s.vx, s.vy)?;
+                }
+            }
+        }
+        Some(g) => {
+            let spin = if g.spin.is_some() { " omegaz" } else { "" };
+            writeln!(out, "ITEM: ATOMS id type x y z vx vy vz radius mass{spin}")?;
+            for (id, s) in frame.disks.iter().enumerate() {
+                let (ty, r, m) = (g.species[id] + 1, 0.5 * g.diameter[id], g.mass[id]);
+                if single {
+                    write!(
+                        out,
+                        "{} {ty} {} {} 0 {} {} 0 {} {}",
+                        id + 1,
+                        s.x as f32,
+                        s.y as f32,
+                        s.vx as f32,
+                        s.vy as f32,
+                        r as f32,
+                        m as f32
+                    )?;
+                } else {
+                    write!(out, "{} {ty} {} {} 0 {} {} 0 {r} {m}", id + 1, s.x, s.y, s.vx, s.vy)?;
+                }
+                match &g.spin {
+                    Some((w, _)) if single => writeln!(out, " {}", w[id] as f32)?,
+                    Some((w, _)) => writeln!(out, " {}", w[id])?,
+                    None => writeln!(out)?,
+                }
+            }
         }
     }
     Ok(())
@@ -259,7 +298,7 @@ mod tests {
         let config = crate::Config::from_toml("[system]\nn = 100\n", "t", &[]).unwrap();
         let sim = Simulation::new(config.resolve().params).unwrap();
         let mut text = Vec::new();
-        write_frame_with(&mut text, &sim, true).unwrap();
+        write(&mut text, &Frame::of(&sim, None), true).unwrap();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("s.lammpstrj");
         std::fs::write(&path, &text).unwrap();

@@ -19,8 +19,8 @@
 //! after them, then the header is rewritten to point to those: a file cut
 //! short between two frames still reads as the frames before.
 
-use crate::boundary::HorizontalWall;
-use crate::engine::{DiskState, Simulation};
+use crate::engine::{DiskState, ParticleKind, Simulation};
+use crate::io::frame::{Frame, Grains};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::Path;
 
@@ -37,7 +37,7 @@ const TYPE_FLOAT: u8 = 9;
 const TYPE_DOUBLE: u8 = 10;
 
 /// The chunk names, in the order of their ids.
-const NAMES: [&str; 12] = [
+const NAMES: [&str; 15] = [
     "configuration/step",
     "configuration/dimensions",
     "configuration/box",
@@ -47,9 +47,12 @@ const NAMES: [&str; 12] = [
     "particles/diameter",
     "particles/typeid",
     "particles/types",
+    "particles/mass",
+    "particles/moment_inertia",
     "log/time",
     "log/pair_collisions",
     "log/plate_position",
+    "log/particles/angular_velocity_z",
 ];
 
 #[derive(Clone, Copy, Debug)]
@@ -83,8 +86,17 @@ impl GsdWriter {
     /// (an interrupted run's frames before its checkpoint).
     pub fn reopen(path: &Path, frames: u64) -> std::io::Result<GsdWriter> {
         let mut file = std::fs::OpenOptions::new().read(true).write(true).open(path)?;
-        let (entries, _) = read_index(&mut file).map_err(std::io::Error::other)?;
-        let entries: Vec<Entry> = entries.into_iter().filter(|e| e.frame < frames).collect();
+        let (entries, names) = read_index(&mut file).map_err(std::io::Error::other)?;
+        // back to the ids of NAMES (the file numbers the names it lists)
+        let entries: Vec<Entry> = entries
+            .into_iter()
+            .filter(|e| e.frame < frames)
+            .map(|mut e| {
+                let name = names.get(e.id as usize).map(String::as_str).unwrap_or("");
+                e.id = NAMES.iter().position(|n| *n == name).unwrap_or(0) as u16;
+                e
+            })
+            .collect();
         let frames = entries.iter().map(|e| e.frame + 1).max().unwrap_or(0);
         let mut w = GsdWriter { file, entries, frames };
         w.commit()?;
@@ -92,14 +104,17 @@ impl GsdWriter {
     }
 
     /// Appends the simulation's current state as a frame.
-    pub fn frame(&mut self, sim: &Simulation) -> std::io::Result<()> {
-        let p = sim.params();
-        let states = sim.disk_states();
-        let n = states.len();
-        let (cx, cy) = (0.5 * p.width, 0.5 * p.height);
+    pub fn frame<K: ParticleKind>(&mut self, sim: &Simulation<K>) -> std::io::Result<()> {
+        self.write(&Frame::of(sim, None))
+    }
+
+    /// Appends a frame.
+    pub fn write(&mut self, frame: &Frame) -> std::io::Result<()> {
+        let n = frame.disks.len();
+        let (cx, cy) = (0.5 * frame.width, 0.5 * frame.height);
         let mut position = Vec::with_capacity(12 * n);
         let mut velocity = Vec::with_capacity(12 * n);
-        for s in &states {
+        for s in &frame.disks {
             for v in [(s.x - cx) as f32, (s.y - cy) as f32, 0.0] {
                 position.extend_from_slice(&v.to_le_bytes());
             }
@@ -108,28 +123,64 @@ impl GsdWriter {
             }
         }
         let floats = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
-        let diameters: Vec<f32> = (0..n).map(|_| 1.0).collect();
-        let step = sim.counters().pair_collisions;
-        let mut types = b"disk".to_vec();
-        types.push(0);
-        let mut chunks: Vec<(u64, u32, u8, Vec<u8>)> = vec![
-            (1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()),
-            (1, 1, TYPE_UINT8, vec![2]),
-            (6, 1, TYPE_FLOAT, floats(&[p.width as f32, p.height as f32, 1.0, 0.0, 0.0, 0.0])),
-            (1, 1, TYPE_UINT32, (n as u32).to_le_bytes().to_vec()),
-            (n as u64, 3, TYPE_FLOAT, position),
-            (n as u64, 3, TYPE_FLOAT, velocity),
-            (n as u64, 1, TYPE_FLOAT, floats(&diameters)),
-            (n as u64, 1, TYPE_UINT32, vec![0u8; 4 * n]),
-            (1, types.len() as u32, TYPE_INT8, types),
-            (1, 1, TYPE_DOUBLE, sim.time().to_le_bytes().to_vec()),
-            (1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()),
+        let as_f32 = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+        let (diameters, typeid, mut types) = match &frame.grains {
+            None => (vec![1.0f32; n], vec![0u8; 4 * n], b"disk".to_vec()),
+            Some(g) => (
+                as_f32(&g.diameter),
+                g.species.iter().flat_map(|t| t.to_le_bytes()).collect(),
+                // HOOMD's types: names 0-terminated, each padded to the longest
+                Vec::new(),
+            ),
+        };
+        let type_width = match &frame.grains {
+            None => {
+                types.push(0);
+                types.len() as u32
+            }
+            Some(g) => {
+                let width = g.names.iter().map(|s| s.len()).max().unwrap_or(0) + 1;
+                for name in &g.names {
+                    let mut field = name.as_bytes().to_vec();
+                    field.resize(width, 0);
+                    types.extend_from_slice(&field);
+                }
+                width as u32
+            }
+        };
+        let type_rows = match &frame.grains {
+            None => 1,
+            Some(g) => g.names.len() as u64,
+        };
+        let step = frame.pair_collisions;
+        let mut chunks: Vec<(usize, u64, u32, u8, Vec<u8>)> = vec![
+            (0, 1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()),
+            (1, 1, 1, TYPE_UINT8, vec![2]),
+            (2, 6, 1, TYPE_FLOAT, floats(&[frame.width as f32, frame.height as f32, 1.0, 0.0, 0.0, 0.0])),
+            (3, 1, 1, TYPE_UINT32, (n as u32).to_le_bytes().to_vec()),
+            (4, n as u64, 3, TYPE_FLOAT, position),
+            (5, n as u64, 3, TYPE_FLOAT, velocity),
+            (6, n as u64, 1, TYPE_FLOAT, floats(&diameters)),
+            (7, n as u64, 1, TYPE_UINT32, typeid),
+            (8, type_rows, type_width, TYPE_INT8, types),
         ];
-        if let HorizontalWall::Vibrating(plate) = p.bottom {
-            chunks.push((1, 1, TYPE_DOUBLE, plate.position(sim.time()).to_le_bytes().to_vec()));
+        if let Some(g) = &frame.grains {
+            chunks.push((9, n as u64, 1, TYPE_FLOAT, floats(&as_f32(&g.mass))));
+            if let Some((_, inertia)) = &g.spin {
+                let moments: Vec<f32> = inertia.iter().flat_map(|&i| [0.0, 0.0, i as f32]).collect();
+                chunks.push((10, n as u64, 3, TYPE_FLOAT, floats(&moments)));
+            }
+        }
+        chunks.push((11, 1, 1, TYPE_DOUBLE, frame.time.to_le_bytes().to_vec()));
+        chunks.push((12, 1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()));
+        if let Some(y) = frame.plate_position {
+            chunks.push((13, 1, 1, TYPE_DOUBLE, y.to_le_bytes().to_vec()));
+        }
+        if let Some(Grains { spin: Some((w, _)), .. }) = &frame.grains {
+            chunks.push((14, n as u64, 1, TYPE_DOUBLE, w.iter().flat_map(|x| x.to_le_bytes()).collect()));
         }
         let mut at = self.file.seek(SeekFrom::End(0))?;
-        for (id, (rows, columns, kind, bytes)) in chunks.into_iter().enumerate() {
+        for (id, rows, columns, kind, bytes) in chunks {
             self.file.write_all(&bytes)?;
             self.entries.push(Entry {
                 frame: self.frames,
@@ -148,25 +199,28 @@ impl GsdWriter {
     /// Writes the index and the name list at the end and points the header to them.
     fn commit(&mut self) -> std::io::Result<()> {
         let index_location = self.file.seek(SeekFrom::End(0))?;
+        // the file lists exactly the names with chunks (a name listed
+        // without chunks is a log entry gsd.hoomd fails to read), in the
+        // order of NAMES, and the entries refer to that list
+        let mut used: Vec<u16> = self.entries.iter().map(|e| e.id).collect();
+        used.sort_unstable();
+        used.dedup();
+        let rank = |id: u16| used.binary_search(&id).expect("an id in use") as u16;
         let mut index = Vec::with_capacity(32 * (self.entries.len() + 1));
         for e in &self.entries {
             index.extend_from_slice(&e.frame.to_le_bytes());
             index.extend_from_slice(&e.n.to_le_bytes());
             index.extend_from_slice(&e.location.to_le_bytes());
             index.extend_from_slice(&e.m.to_le_bytes());
-            index.extend_from_slice(&e.id.to_le_bytes());
+            index.extend_from_slice(&rank(e.id).to_le_bytes());
             index.push(e.kind);
             index.push(0);
         }
         // one empty entry (location 0) ends the list
         index.extend_from_slice(&[0u8; 32]);
-        // the names up to the last one in use: a name listed without chunks
-        // is a log entry gsd.hoomd fails to read (log/plate_position is
-        // last, written only with a vibrating base)
-        let last = self.entries.iter().map(|e| e.id as usize).max().unwrap_or(0).max(NAMES.len() - 2);
         let mut names = Vec::new();
-        for name in &NAMES[..=last] {
-            names.extend_from_slice(name.as_bytes());
+        for &id in &used {
+            names.extend_from_slice(NAMES[id as usize].as_bytes());
             names.push(0);
         }
         names.push(0);

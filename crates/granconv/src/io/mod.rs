@@ -4,6 +4,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod csv;
 pub mod dump;
+pub mod frame;
 pub mod gsd;
 pub mod npz;
 pub mod output;

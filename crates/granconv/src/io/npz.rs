@@ -18,7 +18,12 @@ fn windows_array(field: &Field, windows: &[Vec<f64>]) -> Array3<f64> {
 }
 
 /// The bytes of fields.npz.
-pub fn fields_npz(m: &Measurements, metadata_json: &str) -> Result<Vec<u8>, ndarray_npy::WriteNpzError> {
+/// `names`: the species' names (a mixture's; empty otherwise).
+pub fn fields_npz(
+    m: &Measurements,
+    names: &[String],
+    metadata_json: &str,
+) -> Result<Vec<u8>, ndarray_npy::WriteNpzError> {
     let mut npz = NpzWriter::new(Cursor::new(Vec::new()));
     let f = &m.fields;
     let (x, y) = f.grid.centres();
@@ -28,7 +33,7 @@ pub fn fields_npz(m: &Measurements, metadata_json: &str) -> Result<Vec<u8>, ndar
     npz.add_array("area_fraction", &grid_array(f, &f.area_fraction))?;
     npz.add_array("ux", &grid_array(f, &f.ux))?;
     npz.add_array("uy", &grid_array(f, &f.uy))?;
-    let flux = |u: &[f64]| -> Vec<f64> { u.iter().zip(&f.number_density).map(|(u, n)| u * n).collect() };
+    let flux = |u: &[f64]| -> Vec<f64> { u.iter().zip(&f.mass_density).map(|(u, n)| u * n).collect() };
     npz.add_array("mass_flux_x", &grid_array(f, &flux(&f.ux)))?;
     npz.add_array("mass_flux_y", &grid_array(f, &flux(&f.uy)))?;
     npz.add_array("temperature", &grid_array(f, &f.temperature))?;
@@ -48,6 +53,18 @@ pub fn fields_npz(m: &Measurements, metadata_json: &str) -> Result<Vec<u8>, ndar
     npz.add_array("roll_time", &Array1::from(m.roll_times.clone()))?;
     npz.add_array("roll_mode_re", &Array1::from(m.roll_modes.iter().map(|m| m.0).collect::<Vec<f64>>()))?;
     npz.add_array("roll_mode_im", &Array1::from(m.roll_modes.iter().map(|m| m.1).collect::<Vec<f64>>()))?;
+    if let Some(sp) = &m.species {
+        // a mixture's fields: the mass density, the rotational temperature,
+        // and per species (named as in summary.json's species, in order)
+        npz.add_array("mass_density", &grid_array(f, &f.mass_density))?;
+        npz.add_array("rotational_temperature", &grid_array(f, &sp.rotational_temperature))?;
+        for (name, s) in names.iter().zip(&sp.fields) {
+            npz.add_array(format!("density_{name}"), &grid_array(f, &s.number_density))?;
+            npz.add_array(format!("area_fraction_{name}"), &grid_array(f, &s.area_fraction))?;
+            npz.add_array(format!("temperature_{name}"), &grid_array(f, &s.temperature))?;
+            npz.add_array(format!("rotational_temperature_{name}"), &grid_array(f, &s.rotational_temperature))?;
+        }
+    }
     npz.add_array("metadata_json", &Array1::from(metadata_json.as_bytes().to_vec()))?;
     Ok(npz.finish()?.into_inner())
 }
@@ -79,6 +96,10 @@ pub fn read_fields(path: &std::path::Path, width: f64, height: f64) -> Result<St
         grid,
         mean_count: number_density.iter().map(|n| n * area).collect(),
         area_fraction: flat(grid2("area_fraction")?),
+        mass_density: match grid2("mass_density") {
+            Ok(a) => flat(a),
+            Err(_) => number_density.clone(),
+        },
         ux: flat(grid2("ux")?),
         uy: flat(grid2("uy")?),
         temperature_x: flat(grid2("temperature_x")?),

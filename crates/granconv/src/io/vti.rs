@@ -3,13 +3,16 @@
 //! hold 0 for the fields that are undefined there; `count` tells them apart.
 
 use crate::observe::fields::Field;
+use crate::observe::species::SpeciesMeasurements;
 use std::fmt::Write;
 
 fn finite(v: f64) -> f64 {
     if v.is_finite() { v } else { 0.0 }
 }
 
-pub fn fields_vti(f: &Field, comment: &str) -> String {
+/// `species`: a mixture's per-species fields with their names (a density,
+/// area fraction, temperature and rotational temperature array each).
+pub fn fields_vti(f: &Field, species: Option<(&[String], &SpeciesMeasurements)>, comment: &str) -> String {
     let (nx, ny) = (f.grid.nx, f.grid.ny);
     let mut s = String::new();
     let _ = writeln!(s, "<?xml version=\"1.0\"?>");
@@ -36,6 +39,17 @@ pub fn fields_vti(f: &Field, comment: &str) -> String {
     scalar(&mut s, "temperature_x", &f.temperature_x);
     scalar(&mut s, "temperature_y", &f.temperature_y);
     scalar(&mut s, "count", &f.mean_count);
+    if let Some((names, sp)) = species {
+        scalar(&mut s, "mass_density", &f.mass_density);
+        scalar(&mut s, "rotational_temperature", &sp.rotational_temperature);
+        for (name, field) in names.iter().zip(&sp.fields) {
+            scalar(&mut s, &format!("density_{name}"), &field.number_density);
+            scalar(&mut s, &format!("area_fraction_{name}"), &field.area_fraction);
+            scalar(&mut s, &format!("temperature_{name}"), &field.temperature);
+            scalar(&mut s, &format!("rotational_temperature_{name}"), &field.rotational_temperature);
+            scalar(&mut s, &format!("count_{name}"), &field.mean_count);
+        }
+    }
     let vector = |s: &mut String, name: &str, scale: &dyn Fn(usize) -> f64| {
         let _ =
             write!(s, "        <DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"3\" format=\"ascii\">");
@@ -45,7 +59,7 @@ pub fn fields_vti(f: &Field, comment: &str) -> String {
         let _ = writeln!(s, " </DataArray>");
     };
     vector(&mut s, "velocity", &|_| 1.0);
-    vector(&mut s, "mass_flux", &|c| f.number_density[c]);
+    vector(&mut s, "mass_flux", &|c| f.mass_density[c]);
     let _ = writeln!(s, "      </CellData>");
     let _ = writeln!(s, "    </Piece>");
     let _ = writeln!(s, "  </ImageData>");

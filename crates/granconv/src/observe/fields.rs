@@ -15,11 +15,15 @@ use super::circulation::circulation;
 use super::correlation::correlation;
 use super::grid::Grid;
 use super::rolls::RollSeries;
+use super::species::SpeciesSampler;
 use super::stats::block_mean_error;
-use crate::engine::{Counters, Observer, Simulation};
+use crate::engine::{Counters, Observer, ParticleKind, Simulation};
 use serde::{Deserialize, Serialize};
 
-/// Per-cell sums over samples.
+/// Per-cell sums over samples. One species of unit disks sums v and v²;
+/// a mixture (`weighted`) sums m v and m v², and the masses and d² of the
+/// disks (`mass`, `d2`; empty for unit disks, whose masses and d² are
+/// their counts).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 struct CellSums {
     count: Vec<f64>,
@@ -27,16 +31,21 @@ struct CellSums {
     sy: Vec<f64>,
     sxx: Vec<f64>,
     syy: Vec<f64>,
+    mass: Vec<f64>,
+    d2: Vec<f64>,
 }
 
 impl CellSums {
-    fn new(cells: usize) -> Self {
+    fn new(cells: usize, weighted: bool) -> Self {
+        let extra = if weighted { cells } else { 0 };
         CellSums {
             count: vec![0.0; cells],
             sx: vec![0.0; cells],
             sy: vec![0.0; cells],
             sxx: vec![0.0; cells],
             syy: vec![0.0; cells],
+            mass: vec![0.0; extra],
+            d2: vec![0.0; extra],
         }
     }
     #[inline]
@@ -47,24 +56,54 @@ impl CellSums {
         self.sxx[c] += vx * vx;
         self.syy[c] += vy * vy;
     }
+    /// A disk of mass m and diameter² d2 (a weighted sum).
+    #[inline]
+    fn add_weighted(&mut self, c: usize, m: f64, d2: f64, vx: f64, vy: f64) {
+        self.count[c] += 1.0;
+        self.mass[c] += m;
+        self.d2[c] += d2;
+        self.sx[c] += m * vx;
+        self.sy[c] += m * vy;
+        self.sxx[c] += m * vx * vx;
+        self.syy[c] += m * vy * vy;
+    }
     fn clear(&mut self) {
-        for v in [&mut self.count, &mut self.sx, &mut self.sy, &mut self.sxx, &mut self.syy] {
+        for v in
+            [&mut self.count, &mut self.sx, &mut self.sy, &mut self.sxx, &mut self.syy, &mut self.mass, &mut self.d2]
+        {
             v.iter_mut().for_each(|x| *x = 0.0);
         }
     }
-    /// Mean velocity of each cell (0 in an empty cell).
+    /// Σ m of each cell (the counts for unit disks).
+    fn masses(&self) -> &[f64] {
+        if self.mass.is_empty() { &self.count } else { &self.mass }
+    }
+    /// Mean (mass-weighted) velocity of each cell (0 in an empty cell).
     fn velocity(&self) -> (Vec<f64>, Vec<f64>) {
         let mean = |s: &[f64]| -> Vec<f64> {
-            s.iter().zip(&self.count).map(|(s, &n)| if n > 0.0 { s / n } else { 0.0 }).collect()
+            s.iter().zip(self.masses()).map(|(s, &n)| if n > 0.0 { s / n } else { 0.0 }).collect()
         };
         (mean(&self.sx), mean(&self.sy))
     }
-    /// Σ (v - u)² of each cell, per component, with u the cell's mean.
+    /// Σ m (v - u)² of each cell, per component, with u the cell's mean.
     fn thermal(&self) -> (Vec<f64>, Vec<f64>) {
         let (ux, uy) = self.velocity();
-        let tx = (0..self.count.len()).map(|c| (self.sxx[c] - self.count[c] * ux[c] * ux[c]).max(0.0)).collect();
-        let ty = (0..self.count.len()).map(|c| (self.syy[c] - self.count[c] * uy[c] * uy[c]).max(0.0)).collect();
+        let m = self.masses();
+        let tx = (0..self.count.len()).map(|c| (self.sxx[c] - m[c] * ux[c] * ux[c]).max(0.0)).collect();
+        let ty = (0..self.count.len()).map(|c| (self.syy[c] - m[c] * uy[c] * uy[c]).max(0.0)).collect();
         (tx, ty)
+    }
+    /// Adds another's counts, masses, d² and momenta (not the v² sums).
+    fn accumulate(&mut self, other: &CellSums) {
+        for k in 0..self.count.len() {
+            self.count[k] += other.count[k];
+            self.sx[k] += other.sx[k];
+            self.sy[k] += other.sy[k];
+        }
+        for k in 0..self.mass.len() {
+            self.mass[k] += other.mass[k];
+            self.d2[k] += other.d2[k];
+        }
     }
 }
 
@@ -95,6 +134,8 @@ pub struct Field {
     /// Mean number of disks per cell at a sample.
     pub mean_count: Vec<f64>,
     pub number_density: Vec<f64>,
+    /// Mass per unit area (the number density for unit disks).
+    pub mass_density: Vec<f64>,
     pub area_fraction: Vec<f64>,
     pub ux: Vec<f64>,
     pub uy: Vec<f64>,
@@ -197,9 +238,11 @@ pub struct Measurements {
     pub temperature: Estimate,
     /// Φ of the run-averaged field on the circulation grid.
     pub circulation_of_mean_field: f64,
-    /// Mean kinetic temperature Σ v² / 2N over the samples.
+    /// Mean kinetic temperature Σ m v² / 2N over the samples.
     pub kinetic_temperature: f64,
     pub samples: u64,
+    /// Per-species fields and scalars (mixtures and rough disks).
+    pub species: Option<super::species::SpeciesMeasurements>,
 }
 
 /// The observer that measures fields and scalars window by window.
@@ -228,24 +271,36 @@ pub struct FieldSampler {
     /// Periodic channel: the fine series of the rolls' first mode
     /// (observe::rolls), fed from the same samples.
     rolls: RollSeries,
+    /// Kinds with per-disk data: mass-weighted sums, and the species'.
+    species: Option<SpeciesSampler>,
 }
 
 impl FieldSampler {
     /// Starts measuring now: the first window opens at the simulation's
     /// current time.
-    pub fn new(sim: &Simulation, main: [usize; 2], circ: [usize; 2], corr: [usize; 2]) -> Self {
+    /// `species`: measure as a mixture (mass-weighted fields, per-species
+    /// fields and scalars); false for one species of unit smooth disks.
+    pub fn new<K: ParticleKind>(
+        sim: &Simulation<K>,
+        main: [usize; 2],
+        circ: [usize; 2],
+        corr: [usize; 2],
+        species: bool,
+    ) -> Self {
         let p = sim.params();
         let grid = |g: [usize; 2]| Grid { nx: g[0], ny: g[1], width: p.width, height: p.height };
         let (main, circ, corr) = (grid(main), grid(circ), grid(corr));
+        let w = species;
         FieldSampler {
             periodic_x: p.sides == crate::boundary::SideWalls::Periodic,
-            window_main: CellSums::new(main.cells()),
-            window_circ: CellSums::new(circ.cells()),
-            window_corr: CellSums::new(corr.cells()),
-            run_main: CellSums::new(main.cells()),
+            window_main: CellSums::new(main.cells(), w),
+            window_circ: CellSums::new(circ.cells(), w),
+            window_corr: CellSums::new(corr.cells(), w),
+            run_main: CellSums::new(main.cells(), w),
             run_thermal_x: vec![0.0; main.cells()],
             run_thermal_y: vec![0.0; main.cells()],
-            run_circ: CellSums::new(circ.cells()),
+            run_circ: CellSums::new(circ.cells(), w),
+            species: species.then(|| SpeciesSampler::new(sim, main)),
             main,
             circ,
             corr,
@@ -263,7 +318,7 @@ impl FieldSampler {
     }
 
     /// Closes the current window (the simulation is at its end) and opens the next.
-    pub fn end_window(&mut self, sim: &Simulation) {
+    pub fn end_window<K: ParticleKind>(&mut self, sim: &Simulation<K>) {
         let main = &self.window_main;
         let samples = self.window_samples.max(1) as f64;
         let (ux, uy) = main.velocity();
@@ -308,21 +363,17 @@ impl FieldSampler {
             energy: sim.total_energy(),
         });
         self.window_density.push(main.count.iter().map(|n| n / samples / cell_area).collect());
+        if let Some(sp) = self.species.as_mut() {
+            sp.end_window(&ux, &uy);
+        }
         self.window_ux.push(ux);
         self.window_uy.push(uy);
         for k in 0..self.main.cells() {
             self.run_thermal_x[k] += tx[k];
             self.run_thermal_y[k] += ty[k];
-            self.run_main.count[k] += main.count[k];
-            self.run_main.sx[k] += main.sx[k];
-            self.run_main.sy[k] += main.sy[k];
         }
-        let wc = &self.window_circ;
-        for k in 0..self.circ.cells() {
-            self.run_circ.count[k] += wc.count[k];
-            self.run_circ.sx[k] += wc.sx[k];
-            self.run_circ.sy[k] += wc.sy[k];
-        }
+        self.run_main.accumulate(&self.window_main);
+        self.run_circ.accumulate(&self.window_circ);
         self.window_main.clear();
         self.window_circ.clear();
         self.window_corr.clear();
@@ -343,10 +394,19 @@ impl FieldSampler {
             None => (vec![f64::NAN; grid.cells()], vec![f64::NAN; grid.cells()]),
         };
         let mean_count: Vec<f64> = sums.count.iter().map(|n| n / samples).collect();
+        // Σ d² / samples: the counts for unit disks
+        let mean_d2: Vec<f64> =
+            if sums.d2.is_empty() { mean_count.clone() } else { sums.d2.iter().map(|d| d / samples).collect() };
+        let mass_density = if sums.mass.is_empty() {
+            mean_count.iter().map(|n| n / area).collect()
+        } else {
+            sums.mass.iter().map(|m| m / samples / area).collect()
+        };
         Field {
             grid,
+            mass_density,
             number_density: mean_count.iter().map(|n| n / area).collect(),
-            area_fraction: mean_count.iter().map(|n| n * std::f64::consts::PI / 4.0 / area).collect(),
+            area_fraction: mean_d2.iter().map(|n| n * std::f64::consts::PI / 4.0 / area).collect(),
             mean_count,
             temperature: tx.iter().zip(&ty).map(|(a, b)| 0.5 * (a + b)).collect(),
             temperature_x: tx,
@@ -385,16 +445,22 @@ impl FieldSampler {
             roll_modes: self.rolls.modes().to_vec(),
             fields,
             circulation_field,
+            species: self.species.as_ref().map(SpeciesSampler::finish),
         }
     }
 }
 
-impl Observer for FieldSampler {
-    fn end_window(&mut self, sim: &Simulation) {
+impl<K: ParticleKind> Observer<K> for FieldSampler {
+    fn end_window(&mut self, sim: &Simulation<K>) {
         FieldSampler::end_window(self, sim);
     }
 
-    fn sample(&mut self, sim: &Simulation, time: f64) {
+    fn sample(&mut self, sim: &Simulation<K>, time: f64) {
+        if let Some(sp) = self.species.as_mut() {
+            sp.sample(sim, time);
+            self.sample_weighted(sim, time);
+            return;
+        }
         let mut kinetic = 0.0;
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
@@ -405,6 +471,33 @@ impl Observer for FieldSampler {
             self.window_corr.add(self.corr.cell_of(s.x, s.y), s.vx, s.vy);
             if self.periodic_x {
                 self.rolls.add(cell % self.main.nx, s.vy);
+            }
+        }
+        if self.periodic_x {
+            self.rolls.end_sample(&self.main, time);
+        }
+        self.kinetic_sum += kinetic / (2 * sim.n()) as f64;
+        self.window_samples += 1;
+        self.samples += 1;
+    }
+}
+
+impl FieldSampler {
+    /// A sample of a mixture: mass-weighted sums, and Σ m v² / 2N.
+    fn sample_weighted<K: ParticleKind>(&mut self, sim: &Simulation<K>, time: f64) {
+        let kind = sim.kind();
+        let mut kinetic = 0.0;
+        for i in 0..sim.n() {
+            let s = sim.state_at(i, time);
+            let (m, r) = (kind.mass(i), kind.radius(i));
+            let d2 = 4.0 * r * r;
+            kinetic += m * (s.vx * s.vx + s.vy * s.vy);
+            let cell = self.main.cell_of(s.x, s.y);
+            self.window_main.add_weighted(cell, m, d2, s.vx, s.vy);
+            self.window_circ.add_weighted(self.circ.cell_of(s.x, s.y), m, d2, s.vx, s.vy);
+            self.window_corr.add_weighted(self.corr.cell_of(s.x, s.y), m, d2, s.vx, s.vy);
+            if self.periodic_x {
+                self.rolls.add(cell % self.main.nx, m * s.vy);
             }
         }
         if self.periodic_x {

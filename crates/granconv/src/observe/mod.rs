@@ -7,6 +7,7 @@ pub mod correlation;
 pub mod fields;
 pub mod grid;
 pub mod rolls;
+pub mod species;
 pub mod stats;
 
 use crate::engine::{Observer, Simulation};

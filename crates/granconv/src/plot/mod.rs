@@ -256,6 +256,59 @@ pub fn window_strip(dir: &Path, name: &str, field: &Field, windows: &[WindowFiel
     })
 }
 
+/// A mixture's pictures: each species' area fraction under the mixture's
+/// velocity field, side by side (species-density), and each species'
+/// number density over its mean versus height (species-profiles), where
+/// segregation shows as curves that part.
+pub fn species_pictures(
+    dir: &Path,
+    field: &Field,
+    species: &crate::observe::species::SpeciesMeasurements,
+    names: &[String],
+    rows: &[crate::observe::species::SpeciesProfileRow],
+    title: &str,
+) -> PlotResult {
+    let panels = names.len().max(1) as u32;
+    both_formats(dir, "species-density", (620 * panels, 560), &|backend| {
+        with_area!(backend, area => {
+            area.fill(&WHITE).map_err(err)?;
+            let cells = area.split_evenly((1, names.len().max(1)));
+            for ((panel, name), s) in cells.iter().zip(names).zip(&species.fields) {
+                draw_field(panel, field, &field.ux, &field.uy, &s.area_fraction, &format!("φ {name}"), &format!("{title}: {name}"))?;
+            }
+            Ok::<(), String>(())
+        })
+    })?;
+    const PALETTE: [RGBColor; 6] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(23, 190, 207),
+    ];
+    let series: Vec<Series> = names
+        .iter()
+        .enumerate()
+        .map(|(k, name)| {
+            let mine: Vec<&crate::observe::species::SpeciesProfileRow> =
+                rows.iter().filter(|r| &r.species == name).collect();
+            let mean = mine.iter().map(|r| r.density).sum::<f64>() / mine.len().max(1) as f64;
+            let points =
+                if mean > 0.0 { mine.iter().map(|r| (r.height, r.density / mean)).collect() } else { Vec::new() };
+            Series::new(name.clone(), points, Style::Line, PALETTE[k % PALETTE.len()])
+        })
+        .collect();
+    xy_plot(
+        dir,
+        "species-profiles",
+        &format!("{title}: species density over its mean"),
+        "y / σ",
+        "n_s(y) / ⟨n_s⟩",
+        &series,
+    )
+}
+
 /// Density and temperature versus height (profiles.png / .svg).
 pub fn profiles(dir: &Path, name: &str, rows: &[ProfileRow], title: &str) -> PlotResult {
     both_formats(dir, name, (1000, 480), &|backend| with_area!(backend, area => draw_profiles(&area, rows, title)))

@@ -137,6 +137,16 @@ impl Problem {
                 "system.froude = 0: without gravity there is no buoyancy and no hydrostatic state".into(),
             ));
         }
+        if !config.species.is_empty() {
+            return Err(TheoryError::Unsupported(
+                "species: the hydrodynamics here is of one species of unit disks (a mixture needs the mixture's transport coefficients and a diffusion equation)".into(),
+            ));
+        }
+        if config.collisions.rough() {
+            return Err(TheoryError::Unsupported(
+                "collisions.tangential > -1: the coefficients are of smooth disks (rough disks carry a rotational temperature)".into(),
+            ));
+        }
         let r = config.resolve();
         Ok(Problem {
             n_disks: config.system.n as f64,
@@ -410,5 +420,10 @@ mod tests {
         refuse(&["collisions.pairs=false"], "collisions.pairs");
         refuse(&["collisions.tc=1e-4"], "collisions.tc");
         refuse(&["system.froude=0"], "system.froude");
+        refuse(&["collisions.tangential=0"], "collisions.tangential");
+        let sets = vec!["species=[{name = \"a\"}, {name = \"b\", diameter = 2.0}]".to_string()];
+        let c = Config::from_toml("", "test", &sets).unwrap();
+        let e = Problem::from_config(&c, Coefficients::Enskog, Jump::Kinetic).unwrap_err();
+        assert!(e.to_string().starts_with("species"), "{e}");
     }
 }

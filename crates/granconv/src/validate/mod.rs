@@ -8,6 +8,8 @@
 
 mod checks;
 mod hydro;
+pub mod kinetic;
+mod mixtures;
 mod plate;
 pub mod theory;
 
@@ -115,6 +117,11 @@ pub fn all_checks() -> Vec<NamedCheck> {
         ("plate-power", plate::small_amplitude_power),
         ("vibrated-bed-scaling", plate::vibrated_bed_scaling),
         ("conductive-state", hydro::conductive_state),
+        ("rough-identities", mixtures::rough_identities),
+        ("rough-cooling", mixtures::rough_cooling),
+        ("mixture-collisions", mixtures::mixture_collisions),
+        ("mixture-cooling", mixtures::mixture_cooling),
+        ("mixture-hydrostatics", mixtures::mixture_hydrostatics),
     ]
 }
 

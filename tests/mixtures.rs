@@ -1,0 +1,64 @@
+//! `granconv run` on a mixture of rough disks: the species' files, the
+//! snapshot columns OVITO reads, and one smooth unit species written out
+//! giving the default run's results bit for bit.
+
+mod common;
+use common::{granconv, ok, summary_without_timings};
+
+const MIXTURE: &str = "[system]\nn = 500\n[collisions]\nqn = 10\ntangential = 0.0\n[run]\ncycle = 40\nwarmup_cycles = 1\ncycles = 2\n[measure]\nsnapshot_every = 1\n[[species]]\nname = \"small\"\nfraction = 0.9\n[[species]]\nname = \"large\"\nfraction = 0.1\ndiameter = 2.0\n";
+
+#[test]
+fn a_mixture_run_writes_its_species_and_snapshots_with_radius_type_and_spin() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = tmp.path().join("mix.toml");
+    std::fs::write(&config, MIXTURE).unwrap();
+    let out = tmp.path().join("run");
+    ok(&granconv(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q"]));
+    let s = summary_without_timings(&out);
+    let species = s["mixture"]["species"].as_array().unwrap();
+    assert_eq!(species.len(), 2);
+    assert_eq!(species[1]["name"], "large");
+    assert_eq!(species[1]["count"], 50);
+    assert_eq!(species[1]["mass"], 4.0, "mass ∝ d² by default");
+    assert!(s["mixture"]["rotational_temperature"].as_f64().unwrap() > 0.0);
+    let csv = std::fs::read_to_string(out.join("species-profiles.csv")).unwrap();
+    assert!(csv.lines().nth(1).unwrap() == "species,height,density,area_fraction,T,T_rot");
+    assert_eq!(csv.lines().filter(|l| l.starts_with("large,")).count(), 20);
+    for name in ["species-density.png", "species-profiles.png", "fields.vti"] {
+        assert!(out.join(name).exists(), "{name}");
+    }
+    let vti = std::fs::read_to_string(out.join("fields.vti")).unwrap();
+    assert!(vti.contains("Name=\"density_large\"") && vti.contains("Name=\"rotational_temperature\""));
+    let mut npz = ndarray_npy::NpzReader::new(std::fs::File::open(out.join("fields.npz")).unwrap()).unwrap();
+    let names = npz.names().unwrap();
+    for name in ["density_small", "temperature_large", "rotational_temperature_large", "mass_density"] {
+        assert!(names.iter().any(|n| n.starts_with(name)), "{name} in {names:?}");
+    }
+    let large: ndarray::Array2<f64> = npz.by_name("area_fraction_large").unwrap();
+    let small: ndarray::Array2<f64> = npz.by_name("area_fraction_small").unwrap();
+    let all: ndarray::Array2<f64> = npz.by_name("area_fraction").unwrap();
+    assert!(large.iter().zip(&small).zip(&all).all(|((a, b), c)| (a + b - c).abs() < 1e-12));
+    let dump = std::fs::read_to_string(out.join("snapshots.lammpstrj")).unwrap();
+    assert!(dump.contains("ITEM: ATOMS id type x y z vx vy vz radius mass omegaz"));
+    let rows: Vec<&str> = dump.lines().skip_while(|l| !l.starts_with("ITEM: ATOMS")).skip(1).take(500).collect();
+    let big = rows.iter().filter(|r| r.split(' ').nth(1) == Some("2")).count();
+    assert_eq!(big, 50);
+    assert!(rows.iter().filter(|r| r.split(' ').nth(1) == Some("2")).all(|r| r.split(' ').nth(8) == Some("1")));
+}
+
+#[test]
+fn one_smooth_unit_species_written_out_gives_the_default_results_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let base = "[system]\nn = 400\n[run]\ncycle = 40\nwarmup_cycles = 1\ncycles = 2\n";
+    let (a, b) = (tmp.path().join("a.toml"), tmp.path().join("b.toml"));
+    std::fs::write(&a, base).unwrap();
+    std::fs::write(&b, format!("{base}[[species]]\nname = \"disks\"\n")).unwrap();
+    let (ra, rb) = (tmp.path().join("ra"), tmp.path().join("rb"));
+    ok(&granconv(&["run", a.to_str().unwrap(), "--out", ra.to_str().unwrap(), "-q", "--no-plots"]));
+    ok(&granconv(&["run", b.to_str().unwrap(), "--out", rb.to_str().unwrap(), "-q", "--no-plots"]));
+    let (sa, sb) = (summary_without_timings(&ra), summary_without_timings(&rb));
+    for key in ["delta", "heat_flux_base", "circulation", "c_tot", "pair_collisions", "sim_time", "energy"] {
+        assert_eq!(sa[key], sb[key], "{key}");
+    }
+    assert_eq!(std::fs::read(ra.join("profiles.csv")).unwrap(), std::fs::read(rb.join("profiles.csv")).unwrap());
+}
