@@ -329,3 +329,35 @@ def test_theory_gives_the_conductive_state_and_the_onset_as_the_command_does(tmp
         granconv.theory({"walls.bottom": "vibrating", "walls.amplitude": 0.5, "walls.frequency": 0.05}, onset=False)
     with pytest.raises(ValueError, match="jump"):
         granconv.theory(None, jump="sometimes", onset=False)
+
+
+def test_a_rough_mixture_runs_from_python_and_its_snapshots_carry_sizes_types_and_spins(tmp_path):
+    gsd_hoomd = _need("gsd.hoomd")
+    ovito_io = _need("ovito.io")
+    cfg = granconv.Config({
+        **SMALL,
+        "collisions": {"qn": 10, "tangential": 0.0},
+        "species": [{"name": "small", "fraction": 0.8}, {"name": "large", "fraction": 0.2, "diameter": 2.0}],
+    })
+    cfg.set("measure.snapshot_every", 1).set("measure.snapshot_format", "gsd")
+    run = granconv.run(cfg, tmp_path / "mix", progress=False, plots=False)
+    mixture = run.summary["mixture"]
+    assert [s["count"] for s in mixture["species"]] == [240, 60]
+    assert mixture["species"][1]["mass"] == 4.0 and mixture["rotational_temperature"] > 0
+    with np.load(run.path / "fields.npz") as f:
+        assert np.allclose(f["area_fraction_small"] + f["area_fraction_large"], f["area_fraction"])
+    pd = _need("pandas")
+    profiles = pd.read_csv(run.path / "species-profiles.csv", comment="#")
+    assert set(profiles["species"]) == {"small", "large"}
+    with gsd_hoomd.open(run.path / "snapshots.gsd", "r") as traj:
+        frame = traj[-1]
+        assert list(frame.particles.types) == ["small", "large"]
+        large = frame.particles.typeid == 1
+        assert large.sum() == 60 and np.all(frame.particles.diameter[large] == 2.0)
+        assert np.all(frame.particles.mass[large] == 4.0)
+        assert np.allclose(frame.particles.moment_inertia[large, 2], 0.5 * 4.0 * 1.0)
+        assert frame.log["particles/angular_velocity_z"].shape == (300,)
+    pipeline = ovito_io.import_file(str(run.path / "snapshots.gsd"))
+    data = pipeline.compute(pipeline.source.num_frames - 1)
+    radii = np.asarray(data.particles["Radius"])
+    assert sorted(set(np.round(radii, 6))) == [0.5, 1.0]

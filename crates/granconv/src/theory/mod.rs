@@ -424,6 +424,6 @@ mod tests {
         let sets = vec!["species=[{name = \"a\"}, {name = \"b\", diameter = 2.0}]".to_string()];
         let c = Config::from_toml("", "test", &sets).unwrap();
         let e = Problem::from_config(&c, Coefficients::Enskog, Jump::Kinetic).unwrap_err();
-        assert!(e.to_string().starts_with("species"), "{e}");
+        assert!(e.to_string().contains("species: "), "{e}");
     }
 }

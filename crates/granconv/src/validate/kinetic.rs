@@ -215,6 +215,13 @@ pub fn equilibrium_profiles(
             (0..s).map(|i| y >= 0.5 * c[i].diameter && y <= height - 0.5 * c[i].diameter).collect();
         // Newton on u_i = ln n_i: F_i = u_i + βμ_i^ex(n) + m_i g y/T − λ_i = 0
         let mut u: Vec<f64> = start.iter().map(|n| n.max(1e-300).ln()).collect();
+        // a start inside SPT's range (η < 1/2)
+        let packing = |u: &[f64]| -> f64 {
+            (0..s).filter(|&i| allowed[i]).map(|i| u[i].exp() * PI * c[i].diameter.powi(2) / 4.0).sum()
+        };
+        while packing(&u) >= 0.5 {
+            u.iter_mut().for_each(|v| *v -= 0.5);
+        }
         let residual = |u: &[f64]| -> Vec<f64> {
             let n: Vec<f64> = (0..s).map(|i| if allowed[i] { u[i].exp() } else { 0.0 }).collect();
             (0..s)
@@ -269,9 +276,16 @@ pub fn equilibrium_profiles(
                 let tail: f64 = (i + 1..s).map(|k| jac[i][k] * step[k]).sum();
                 step[i] = (jac[i][s] - tail) / jac[i][i];
             }
-            // at most a factor e per step, so n stays below close packing
-            for i in 0..s {
-                u[i] += step[i].clamp(-1.0, 1.0);
+            // at most a factor e per step, and back off while the step
+            // would pack the disks beyond η = 0.9 (SPT diverges at η = 1)
+            let mut scale = 1.0;
+            loop {
+                let trial: Vec<f64> = (0..s).map(|i| u[i] + scale * step[i].clamp(-1.0, 1.0)).collect();
+                if packing(&trial) < 0.9 || scale < 1e-6 {
+                    u = trial;
+                    break;
+                }
+                scale *= 0.5;
             }
         }
         (0..s).map(|i| if allowed[i] { u[i].exp() } else { 0.0 }).collect()
@@ -295,10 +309,12 @@ pub fn equilibrium_profiles(
         .map(|i| {
             let h = t / (c[i].mass * gravity.max(1e-300));
             let z = if gravity > 0.0 { h * (1.0 - (-height / h).exp()) } else { height };
-            (counts[i] / (width * z)).ln()
+            // below the ideal gas's (the excluded area only raises n):
+            // the local solver then starts in its range
+            (counts[i] / (width * z)).ln() - 2.0
         })
         .collect();
-    for _ in 0..60 {
+    for _ in 0..200 {
         let (totals, _) = number(&lambda);
         let mut worst: f64 = 0.0;
         for i in 0..s {
@@ -381,14 +397,17 @@ mod tests {
         let n = [0.1, 0.03];
         let h = 1e-6;
         let dn = [h, 0.5 * h];
-        let up = [n[0] + dn[0], n[1] + dn[1]];
+        // central differences about n: the error is O(h²)
+        let up = [n[0] + 0.5 * dn[0], n[1] + 0.5 * dn[1]];
+        let down = [n[0] - 0.5 * dn[0], n[1] - 0.5 * dn[1]];
         let mu = |n: &[f64], i: usize| n[i].ln() + spt_excess_chemical_potential(n, &c, i);
-        let dp = spt_pressure(&up, &c, 1.0) - spt_pressure(&n, &c, 1.0);
-        let sum: f64 = (0..2).map(|i| n[i] * (mu(&up, i) - mu(&n, i))).sum();
+        let dp = spt_pressure(&up, &c, 1.0) - spt_pressure(&down, &c, 1.0);
+        let sum: f64 = (0..2).map(|i| n[i] * (mu(&up, i) - mu(&down, i))).sum();
         assert!((dp - sum).abs() < 1e-6 * dp.abs(), "{dp} vs {sum}");
-        let profiles = equilibrium_profiles(&c, &[700.0, 300.0], 50.0, 60.0, 0.05, 1.0, 120);
+        // φ = 0.18 on average, the heavy species' scale height 12.5 σ
+        let profiles = equilibrium_profiles(&c, &[300.0, 100.0], 50.0, 60.0, 0.02, 1.0, 120);
         let dy = 60.0 / 120.0;
-        for (i, want) in [700.0, 300.0].iter().enumerate() {
+        for (i, want) in [300.0, 100.0].iter().enumerate() {
             let got: f64 = profiles.iter().map(|p| p[i]).sum::<f64>() * dy * 50.0;
             assert!((got - want).abs() < 1e-6 * want, "{got} vs {want}");
         }
