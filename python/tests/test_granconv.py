@@ -361,3 +361,6 @@ def test_a_rough_mixture_runs_from_python_and_its_snapshots_carry_sizes_types_an
     data = pipeline.compute(pipeline.source.num_frames - 1)
     radii = np.asarray(data.particles["Radius"])
     assert sorted(set(np.round(radii, 6))) == [0.5, 1.0]
+    # the step-by-step Simulation runs one species of smooth disks and says so
+    with pytest.raises(ValueError, match="species"):
+        granconv.Simulation(cfg)
