@@ -62,3 +62,16 @@ fn one_smooth_unit_species_written_out_gives_the_default_results_bit_for_bit() {
     }
     assert_eq!(std::fs::read(ra.join("profiles.csv")).unwrap(), std::fs::read(rb.join("profiles.csv")).unwrap());
 }
+
+#[test]
+fn granconv_config_comments_the_species_keys() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = tmp.path().join("mix.toml");
+    std::fs::write(&config, MIXTURE).unwrap();
+    let out = granconv(&["config", config.to_str().unwrap()]);
+    ok(&out);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.matches("[[species]]").count(), 2, "{text}");
+    assert!(text.contains("fraction = 0.1") && text.contains("# number fraction"), "{text}");
+    assert!(text.contains("tangential = 0.0") && text.contains("# rough disks: β"), "{text}");
+}

@@ -473,7 +473,8 @@ impl Config {
         let mut section = "";
         for line in self.to_toml().lines() {
             if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
-                section = name;
+                // `[[species]]`: an array of tables
+                section = name.trim_start_matches('[').trim_end_matches(']');
             }
             let key = line.split_once(" = ").map(|(k, _)| format!("{section}.{}", k.trim()));
             match key.and_then(|k| KEY_DOCS.iter().find(|(d, _)| *d == k)) {
@@ -834,6 +835,13 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("measure.snapshot_format", "lammps (text dump) | gsd (HOOMD, OVITO, freud)"),
     ("measure.snapshot_precision", "double | single (digits of the lammps dump)"),
     ("engine.shell", "half-side of the neighbour shells in σ: speed only"),
+    ("species.name", "a species: its name in tables, fields and pictures"),
+    ("species.fraction", "number fraction (normalised over the species)"),
+    ("species.diameter", "diameter in σ (or diameter_range = [min, max])"),
+    ("species.diameter_range", "diameters spread evenly over [min, max]"),
+    ("species.mass", "mass of each disk in m (default d²)"),
+    ("collisions.pair_restitution.species", "the pair of species"),
+    ("collisions.pair_restitution.restitution", "r of that pair"),
 ];
 
 /// Integer keys that also take integral floats (`n = 1e5`, `cycles = 40.0`),
