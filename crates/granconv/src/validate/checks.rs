@@ -14,7 +14,7 @@ fn sim(sets: &[String]) -> Simulation {
     Simulation::new(config.resolve().params).expect("validation systems can be placed")
 }
 
-fn sets(items: &[&str]) -> Vec<String> {
+pub(super) fn sets(items: &[&str]) -> Vec<String> {
     items.iter().map(|s| s.to_string()).collect()
 }
 
@@ -24,6 +24,13 @@ pub(super) fn points(label: &str, data: Vec<(f64, f64)>, colour: RGBColor) -> Se
 
 pub(super) fn line(label: &str, data: Vec<(f64, f64)>, colour: RGBColor) -> Series {
     Series::new(label, data, Style::Line, colour)
+}
+
+/// The least-squares slope of y against x.
+pub(super) fn least_squares_slope(pts: &[(f64, f64)]) -> f64 {
+    let m = pts.len() as f64;
+    let (sx, sy) = (pts.iter().map(|p| p.0).sum::<f64>() / m, pts.iter().map(|p| p.1).sum::<f64>() / m);
+    pts.iter().map(|p| (p.0 - sx) * (p.1 - sy)).sum::<f64>() / pts.iter().map(|p| (p.0 - sx).powi(2)).sum::<f64>()
 }
 
 pub(super) fn figure(name: &str, title: &str, x: &str, y: &str, series: Vec<Series>) -> Figure {
@@ -360,10 +367,7 @@ pub fn haff_cooling(level: Level) -> Outcome {
     s.run(Stop::PairCollisions(s.counters().pair_collisions + 60 * n as u64 / 2), &mut cooling).expect("runs");
     // least-squares slope of ln T against collisions per particle
     let pts: Vec<(f64, f64)> = cooling.points.iter().map(|&(_, c, t)| (c, t.ln())).collect();
-    let m = pts.len() as f64;
-    let (sx, sy) = (pts.iter().map(|p| p.0).sum::<f64>() / m, pts.iter().map(|p| p.1).sum::<f64>() / m);
-    let slope =
-        pts.iter().map(|p| (p.0 - sx) * (p.1 - sy)).sum::<f64>() / pts.iter().map(|p| (p.0 - sx).powi(2)).sum::<f64>();
+    let slope = least_squares_slope(&pts);
     let expected = -(1.0 - r * r) / 2.0;
     let density = n as f64 / (width * (height - 1.0));
     let omega0 = enskog_frequency(density, start_t);

@@ -3,7 +3,7 @@
 //! `[collisions]` keys (the same path as `granconv run`) and compares with
 //! the kinetic theory of `kinetic.rs`.
 
-use super::checks::{figure, line, points};
+use super::checks::{figure, least_squares_slope, line, points, sets};
 use super::kinetic::{self, Component, RoughCooling};
 use super::{Level, Outcome, Row};
 use crate::engine::{DiskState, Mixture, Observer, ParticleKind, Simulation, Stop};
@@ -23,8 +23,9 @@ fn mixture_sim(text: &str, sets: &[String]) -> (Simulation<Mixture>, Config) {
     (sim, config)
 }
 
-fn owned(items: &[&str]) -> Vec<String> {
-    items.iter().map(|s| s.to_string()).collect()
+/// Species a (σ = 1, m = 1) and b of a binary mixture, as the theory sees them.
+fn binary_components(xb: f64, db: f64, mb: f64) -> [Component; 2] {
+    [Component { fraction: 1.0 - xb, diameter: 1.0, mass: 1.0 }, Component { fraction: xb, diameter: db, mass: mb }]
 }
 
 /// Binary mixture config text: species "a" and "b".
@@ -88,7 +89,7 @@ pub fn rough_identities(level: Level) -> Outcome {
     let text = binary(n, 0.15, 0.2, 2.0, 4.0);
     let (mut elastic, _) = mixture_sim(
         &text,
-        &owned(&["collisions.q=0", "collisions.tangential=1", "walls.bottom=elastic", "system.froude=1"]),
+        &sets(&["collisions.q=0", "collisions.tangential=1", "walls.bottom=elastic", "system.froude=1"]),
     );
     let e0 = elastic.total_energy();
     let (mut worst, mut drift) = (0.0f64, vec![]);
@@ -101,7 +102,7 @@ pub fn rough_identities(level: Level) -> Outcome {
     }
     let exchanged = (elastic.rotational_energy() - rot0).abs() / e0;
     let (mut channel, _) =
-        mixture_sim(&text, &owned(&["collisions.qn=20", "collisions.tangential=0.3", "walls.sides=periodic"]));
+        mixture_sim(&text, &sets(&["collisions.qn=20", "collisions.tangential=0.3", "walls.sides=periodic"]));
     let (mut ledger, mut momentum) = (0.0f64, 0i128);
     for k in 1..=20 {
         channel.run(Stop::PairCollisions(collisions * k / 20), &mut ()).expect("runs");
@@ -220,7 +221,7 @@ pub fn rough_cooling(level: Level) -> Outcome {
         let mut curve = vec![];
         let mut theory_curve = vec![];
         for seed in 1..=seeds {
-            let (mut sim, _) = mixture_sim(&text, &owned(&[&format!("run.seed={seed}")]));
+            let (mut sim, _) = mixture_sim(&text, &sets(&[&format!("run.seed={seed}")]));
             let temps = cool(&mut sim, 20.0);
             let first = &temps.rows[0];
             let (mut ratio, mut plain) = (vec![], vec![]);
@@ -235,17 +236,10 @@ pub fn rough_cooling(level: Level) -> Outcome {
             // d ln T_tr / dc over [10, 20]: measured, and the theory's from the state at c = 10
             let window: Vec<&(f64, f64, f64, Vec<f64>)> = temps.rows.iter().filter(|row| row.0 >= 10.0).collect();
             let pts: Vec<(f64, f64)> = window.iter().map(|row| (row.0, row.1.ln())).collect();
-            let m = pts.len() as f64;
-            let (sx, sy) = (pts.iter().map(|p| p.0).sum::<f64>() / m, pts.iter().map(|p| p.1).sum::<f64>() / m);
-            let slope = pts.iter().map(|p| (p.0 - sx) * (p.1 - sy)).sum::<f64>()
-                / pts.iter().map(|p| (p.0 - sx).powi(2)).sum::<f64>();
             let w0 = window[0];
             let theory_pts: Vec<(f64, f64)> =
                 window.iter().map(|row| (row.0, h.evolve(w0.1, w0.2, row.0 - w0.0).0.ln())).collect();
-            let tsy = theory_pts.iter().map(|p| p.1).sum::<f64>() / m;
-            let theory_slope = theory_pts.iter().map(|p| (p.0 - sx) * (p.1 - tsy)).sum::<f64>()
-                / theory_pts.iter().map(|p| (p.0 - sx).powi(2)).sum::<f64>();
-            rate_runs.push(slope / theory_slope);
+            rate_runs.push(least_squares_slope(&pts) / least_squares_slope(&theory_pts));
             for row in &temps.rows {
                 let (a, b) = h.evolve(first.1, first.2, row.0 - first.0);
                 if row.0 >= 10.0 {
@@ -323,9 +317,9 @@ pub fn mixture_collisions(level: Level) -> Outcome {
     let collisions: u64 = level.pick(1_500_000, 20_000_000);
     let (xb, db, mb, phi) = (0.3, 2.0, 4.0, 0.15);
     let text = binary(n, phi, xb, db, mb);
-    let (mut sim, _) = mixture_sim(
+    let (mut sim, config) = mixture_sim(
         &text,
-        &owned(&["collisions.q=0", "system.froude=0", "walls.bottom=elastic", "walls.sides=periodic"]),
+        &sets(&["collisions.q=0", "system.froude=0", "walls.bottom=elastic", "walls.sides=periodic"]),
     );
     // lose the lattice-free start
     sim.run(Stop::PairCollisions(10 * n as u64), &mut ()).expect("runs");
@@ -337,14 +331,8 @@ pub fn mixture_collisions(level: Level) -> Outcome {
     let elapsed = sim.time() - start.0;
     let counts: Vec<u64> = sim.species_pair_collisions().iter().zip(&start.1).map(|(a, b)| a - b).collect();
     let (w, l) = (sim.params().width, sim.params().height);
-    let c = [
-        Component { fraction: 1.0 - xb, diameter: 1.0, mass: 1.0 },
-        Component { fraction: xb, diameter: db, mass: mb },
-    ];
-    let numbers = [Table::of(&Config::from_toml(&text, "v", &[]).expect("valid")).expect("species")]
-        .iter()
-        .flat_map(|t| t.species.iter().map(|s| s.count as f64).collect::<Vec<_>>())
-        .collect::<Vec<f64>>();
+    let c = binary_components(xb, db, mb);
+    let numbers: Vec<f64> = Table::of(&config).expect("species").species.iter().map(|s| s.count as f64).collect();
     // a centre is at least a radius from the walls: the area it can be in
     let area = |k: usize| w * (l - c[k].diameter);
     let density = [numbers[0] / area(0), numbers[1] / area(1)];
@@ -395,7 +383,7 @@ pub fn mixture_cooling(level: Level) -> Outcome {
     let text = binary(n, phi, xb, db, mb);
     let (mut sim, _) = mixture_sim(
         &text,
-        &owned(&[
+        &sets(&[
             &format!("collisions.q={}", (1.0 - r) / 2.0),
             "system.froude=0",
             "walls.bottom=elastic",
@@ -403,10 +391,7 @@ pub fn mixture_cooling(level: Level) -> Outcome {
         ]),
     );
     let temps = cool(&mut sim, 30.0);
-    let c = [
-        Component { fraction: 1.0 - xb, diameter: 1.0, mass: 1.0 },
-        Component { fraction: xb, diameter: db, mass: mb },
-    ];
+    let c = binary_components(xb, db, mb);
     let (w, l) = (sim.params().width, sim.params().height);
     let counts = [n as f64 * (1.0 - xb), n as f64 * xb];
     let density = [counts[0] / (w * (l - 1.0)), counts[1] / (w * (l - db))];
@@ -478,7 +463,7 @@ pub fn mixture_hydrostatics(level: Level) -> Outcome {
     let n = level.pick(600, 2400);
     let (xb, db, mb, phi, fr) = (0.2, 2.0, 4.0, 0.1, 0.5);
     let text = binary(n, phi, xb, db, mb);
-    let (mut sim, config) = mixture_sim(&text, &owned(&["collisions.q=0", &format!("system.froude={fr}")]));
+    let (mut sim, config) = mixture_sim(&text, &sets(&["collisions.q=0", &format!("system.froude={fr}")]));
     let (w, l, g) = (sim.params().width, sim.params().height, sim.params().gravity);
     // equilibrate: the thermal base sets T = 1 everywhere, and the heavy
     // species sinks (its drift D m g/T crosses the box in ~10³ time units)
@@ -497,10 +482,7 @@ pub fn mixture_hydrostatics(level: Level) -> Outcome {
     }
     let table = Table::of(&config).expect("species");
     let counts: Vec<f64> = table.species.iter().map(|s| s.count as f64).collect();
-    let c = [
-        Component { fraction: 1.0 - xb, diameter: 1.0, mass: 1.0 },
-        Component { fraction: xb, diameter: db, mass: mb },
-    ];
+    let c = binary_components(xb, db, mb);
     // theory on a fine grid, averaged into the bins
     let fine = 20;
     let profile = kinetic::equilibrium_profiles(&c, &counts, w, l, g, 1.0, bins * fine);
