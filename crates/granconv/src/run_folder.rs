@@ -412,12 +412,24 @@ pub fn write_results(dir: &mut OutputDir, result: &RunResult, no_plots: bool) ->
     if !no_plots {
         let title = format!("qN = {}", s.qn);
         let periodic = s.config.walls.sides == SideWalls::Periodic;
+        let times: Vec<f64> = m.windows.iter().map(|w| w.time).collect();
         crate::plot::run_pictures(
             dir.path(),
             &m.fields,
-            crate::plot::WindowSeries { ux: &m.window_ux, uy: &m.window_uy, density: &m.window_density },
+            crate::plot::WindowSeries {
+                ux: &m.window_ux,
+                uy: &m.window_uy,
+                density: &m.window_density,
+                time: &times,
+                roll_time: &m.roll_times,
+                roll_flux: &m.roll_flux,
+            },
             periodic,
             &title,
+            crate::plot::PictureOptions {
+                window_cycles: s.config.measure.window_cycles.max(1) as u64,
+                strip_every_cycles: None,
+            },
         )
         .map_err(|e| Error::Failure(format!("cannot draw the pictures: {e}")))?;
     }

@@ -12,8 +12,8 @@ use std::path::Path;
 const MAGIC: &[u8; 8] = b"GRANCKPT";
 /// Bump when RunState changes shape (3: the engine's ground state holds its
 /// per-disk arrays as one set, granconv-engine 0.1; 4: the set holds the
-/// spins of rough disks).
-pub const FORMAT_VERSION: u32 = 4;
+/// spins of rough disks; 5: the roll series keeps J(x) of every block).
+pub const FORMAT_VERSION: u32 = 5;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 #[derive(Debug, thiserror::Error)]

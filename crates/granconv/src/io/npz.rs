@@ -53,6 +53,13 @@ pub fn fields_npz(
     npz.add_array("roll_time", &Array1::from(m.roll_times.clone()))?;
     npz.add_array("roll_mode_re", &Array1::from(m.roll_modes.iter().map(|m| m.0).collect::<Vec<f64>>()))?;
     npz.add_array("roll_mode_im", &Array1::from(m.roll_modes.iter().map(|m| m.1).collect::<Vec<f64>>()))?;
+    // J(x) of each block of the fine series, [block, column]
+    let columns = f.grid.nx;
+    let flat: Vec<f64> = m.roll_flux.iter().flatten().copied().collect();
+    npz.add_array(
+        "roll_flux",
+        &Array2::from_shape_vec((m.roll_flux.len(), columns), flat).expect("one value per column and block"),
+    )?;
     if let Some(sp) = &m.species {
         // a mixture's fields: the mass density, the rotational temperature,
         // and per species (named as in summary.json's species, in order)
@@ -75,6 +82,12 @@ pub struct StoredFields {
     pub window_ux: Vec<Vec<f64>>,
     pub window_uy: Vec<Vec<f64>>,
     pub window_density: Vec<Vec<f64>>,
+    /// End time of each window.
+    pub window_time: Vec<f64>,
+    /// The fine roll series (channel): block end times and J(x) per block,
+    /// `[block][column]`; empty in a box or in files written before it.
+    pub roll_time: Vec<f64>,
+    pub roll_flux: Vec<Vec<f64>>,
 }
 
 /// Reads fields.npz back (the box size comes from the run's summary).
@@ -111,10 +124,17 @@ pub fn read_fields(path: &std::path::Path, width: f64, height: f64) -> Result<St
         let a: Array3<f64> = npz.by_name(name).map_err(|e| format!("{}: array `{name}`: {e}", path.display()))?;
         Ok(a.outer_iter().map(|w| w.iter().copied().collect()).collect())
     };
-    Ok(StoredFields {
-        window_ux: windows("window_ux")?,
-        window_uy: windows("window_uy")?,
-        window_density: windows("window_density")?,
-        field,
-    })
+    let window_ux = windows("window_ux")?;
+    let window_uy = windows("window_uy")?;
+    let window_density = windows("window_density")?;
+    let mut series = |name: &str| -> Vec<f64> {
+        npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix1>(name).map(|a| a.to_vec()).unwrap_or_default()
+    };
+    let window_time = series("window_time");
+    let roll_time = series("roll_time");
+    let roll_flux: Vec<Vec<f64>> = npz
+        .by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix2>("roll_flux")
+        .map(|a| a.outer_iter().map(|r| r.to_vec()).collect())
+        .unwrap_or_default();
+    Ok(StoredFields { window_ux, window_uy, window_density, window_time, roll_time, roll_flux, field })
 }

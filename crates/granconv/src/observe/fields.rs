@@ -225,6 +225,8 @@ pub struct Measurements {
     /// blocks of samples, for the roll travel speed (observe::rolls).
     pub roll_times: Vec<f64>,
     pub roll_modes: Vec<(f64, f64)>,
+    /// J(x) of each block of the fine series, `[block][column]`.
+    pub roll_flux: Vec<Vec<f64>>,
     pub windows: Vec<WindowRecord>,
     pub delta: Estimate,
     pub t_bottom: Estimate,
@@ -443,6 +445,7 @@ impl FieldSampler {
             window_density: self.window_density.clone(),
             roll_times: self.rolls.times().to_vec(),
             roll_modes: self.rolls.modes().to_vec(),
+            roll_flux: self.rolls.fluxes().to_vec(),
             fields,
             circulation_field,
             species: self.species.as_ref().map(SpeciesSampler::finish),

@@ -32,11 +32,20 @@ pub struct RollSeries {
     block_samples: u64,
     times: Vec<f64>,
     modes: Vec<(f64, f64)>,
+    /// J(x) of every finished block, one value per column (the space-time
+    /// picture and the movie are drawn from it).
+    fluxes: Vec<Vec<f64>>,
 }
 
 impl RollSeries {
     pub fn new(grid: &Grid) -> Self {
-        RollSeries { column_vy: vec![0.0; grid.nx], block_samples: 0, times: Vec::new(), modes: Vec::new() }
+        RollSeries {
+            column_vy: vec![0.0; grid.nx],
+            block_samples: 0,
+            times: Vec::new(),
+            modes: Vec::new(),
+            fluxes: Vec::new(),
+        }
     }
 
     /// One disk's vertical velocity, in column `column`, at this sample.
@@ -54,6 +63,7 @@ impl RollSeries {
             let scale = 1.0 / (self.block_samples as f64 * grid.dx());
             let j: Vec<f64> = self.column_vy.iter().map(|v| v * scale).collect();
             self.modes.push(first_mode(grid, &j));
+            self.fluxes.push(j);
             self.times.push(time);
             self.column_vy.iter_mut().for_each(|v| *v = 0.0);
             self.block_samples = 0;
@@ -67,6 +77,10 @@ impl RollSeries {
     /// First mode (re, im) of J of each finished block.
     pub fn modes(&self) -> &[(f64, f64)] {
         &self.modes
+    }
+    /// J(x) of each finished block, `[block][column]`.
+    pub fn fluxes(&self) -> &[Vec<f64>] {
+        &self.fluxes
     }
 }
 
@@ -165,6 +179,31 @@ mod tests {
             assert!((r.speed - v).abs() < 1e-12, "{v}: {r:?}");
             // J = 0.5 · 50 · cos: |F| = 25 · W/2
             assert!((r.mode_amplitude - 12.5).abs() < 1e-9, "{r:?}");
+        }
+    }
+
+    #[test]
+    fn the_fine_series_keeps_each_blocks_column_flux_and_its_first_mode() {
+        let g = grid();
+        let mut series = RollSeries::new(&g);
+        let k = 2.0 * PI / g.width;
+        let blocks = 3;
+        for s in 0..blocks * SUBWINDOW_SAMPLES {
+            // one disk per column, v_y = cos(k x - phase) with the phase moving per block
+            let phase = 0.4 * (s / SUBWINDOW_SAMPLES) as f64;
+            for c in 0..g.nx {
+                series.add(c, (k * (c as f64 + 0.5) * g.dx() - phase).cos());
+            }
+            series.end_sample(&g, s as f64);
+        }
+        assert_eq!(series.fluxes().len(), blocks as usize);
+        assert_eq!(series.times().len(), blocks as usize);
+        for (b, (j, m)) in series.fluxes().iter().zip(series.modes()).enumerate() {
+            assert_eq!(j.len(), g.nx);
+            // J = Σ v_y / (samples · dx): every sample of the block alike
+            let expected = (k * 0.5 * g.dx() - 0.4 * b as f64).cos() / g.dx();
+            assert!((j[0] - expected).abs() < 1e-12, "block {b}: {} vs {expected}", j[0]);
+            assert_eq!(first_mode(&g, j), *m);
         }
     }
 
