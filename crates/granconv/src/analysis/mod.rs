@@ -13,6 +13,7 @@
 //! with `comment="#"`, numpy with `genfromtxt(..., names=True, delimiter=",")`.
 
 pub mod fit;
+pub mod patterns;
 pub mod report;
 pub mod windows;
 
@@ -82,6 +83,7 @@ pub fn collect(dir: &Path) -> Result<Collected, String> {
         let circulation_err = scalars.iter().find(|(k, _)| k == "circulation_err").map_or(f64::NAN, |p| p.1);
         scalars.push(("abs_circulation".into(), circulation.abs()));
         scalars.push(("abs_circulation_err".into(), circulation_err));
+        scalars.extend(derived_columns(&dir.join("runs").join(&r.name), &r.config, &scalars));
         rows.push(RunRow {
             index: r.index,
             name: r.name.clone(),
@@ -92,6 +94,58 @@ pub fn collect(dir: &Path) -> Result<Collected, String> {
     }
     let columns = rows.first().map(|r| r.scalars.iter().map(|(k, _)| k.clone()).collect()).unwrap_or_default();
     Ok(Collected { plan, columns, rows, missing })
+}
+
+/// The pattern measures of one run from its stored windows
+/// ([`patterns::derive`]); NaN columns when its files cannot be read.
+fn derived_columns(run: &Path, config: &crate::Config, scalars: &[(String, f64)]) -> Vec<(String, f64)> {
+    let get = |k: &str| scalars.iter().find(|(c, _)| c == k).map_or(f64::NAN, |p| p.1);
+    let periodic = config.walls.sides == SideWalls::Periodic;
+    let names: &[&str] = if periodic {
+        &["c_tot_main_grid", "c_tot_main_grid_err", "c_tot_extrapolated", "c_tot_main_grid_extrapolated"]
+    } else {
+        &[
+            "two_roll_fraction",
+            "mean_abs_circulation",
+            "mean_abs_circulation_err",
+            "reversals",
+            "circulation_main_grid",
+            "circulation_main_grid_err",
+            "circulation_circles",
+            "circulation_circles_err",
+        ]
+    };
+    let missing = || names.iter().chain(&["measured_time"]).map(|n| (n.to_string(), f64::NAN)).collect();
+    let Ok(stored) = crate::io::npz::read_fields(&run.join(crate::run_folder::FIELDS_NPZ), get("width"), get("height"))
+    else {
+        return missing();
+    };
+    let phi = window_column(&run.join(crate::run_folder::WINDOWS_CSV), "circulation").unwrap_or_default();
+    let corr = crate::io::config::MeasureConfig::grid_cells(config.measure.correlation_grid);
+    let d = patterns::derive(
+        &stored.field.grid,
+        corr,
+        periodic,
+        &stored.window_ux,
+        &stored.window_uy,
+        &stored.window_density,
+        &phi,
+    );
+    let mut columns = d.columns;
+    // the measured span: from the first window's start to the last's end
+    let t = &stored.window_time;
+    let measured =
+        if t.len() >= 2 { (t[t.len() - 1] - t[0]) * t.len() as f64 / (t.len() - 1) as f64 } else { f64::NAN };
+    columns.push(("measured_time".into(), measured));
+    columns
+}
+
+/// One column of a CSV file with a `#` comment line and a header.
+pub fn window_column(path: &Path, column: &str) -> Option<Vec<f64>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let k = lines.next()?.split(',').position(|h| h == column)?;
+    Some(lines.filter_map(|l| l.split(',').nth(k).and_then(|v| v.parse().ok())).collect())
 }
 
 fn cell(v: f64) -> String {
@@ -210,22 +264,16 @@ impl Collected {
         let a = &self.plan.analysis;
         for (key, members) in groups(&self.rows, &WITHIN_SERIES) {
             let periodic = members[0].periodic;
-            // (observable, transform before fitting, with a baseline)
-            type Fitted = (&'static str, fn(f64) -> f64, bool);
-            let observables: &[Fitted] = if periodic {
-                &[("c_tot", identity, true), ("c_tot_over_t", identity, true)]
-            } else {
-                &[("circulation", f64::abs, false)]
-            };
-            for &(observable, transform, baseline) in observables {
-                let fit = fit_runs(&members, observable, transform, baseline, |qn| a.in_fit_range(qn), a.bootstrap);
+            for &(observable, transform, baseline) in fitted_observables(periodic) {
+                let fit =
+                    fit_runs_scaled(&members, observable, transform, baseline, |qn| a.in_fit_range(qn), a.bootstrap);
                 out.push(SeriesFit {
                     series: key.iter().map(|(k, v)| (k.clone(), value_text(v))).collect(),
                     observable: observable.to_string(),
-                    model: if baseline {
-                        "b + A sqrt(qN - qN_c) above qN_c, b below".into()
-                    } else {
-                        "A sqrt(qN - qN_c) above qN_c, 0 below, fitted to |Φ|".into()
+                    model: match baseline {
+                        Some(Some(c)) => format!("b {c} + A sqrt(qN - qN_c) above qN_c, b {c} below"),
+                        Some(None) => "b + A sqrt(qN - qN_c) above qN_c, b below".into(),
+                        None => "A sqrt(qN - qN_c) above qN_c, 0 below, fitted to |Φ|".into(),
                     },
                     qn_range: (a.fit_min_qn, a.fit_max_qn),
                     fit,
@@ -240,6 +288,24 @@ pub fn identity(v: f64) -> f64 {
     v
 }
 
+/// (observable, transform before fitting, baseline: None, constant, or ∝
+/// a column).
+pub type Fitted = (&'static str, fn(f64) -> f64, Option<Option<&'static str>>);
+
+/// The onset fits of a series. The channel's C_tot has a fluctuation floor
+/// ∝ T (docs/MODEL.md), so its baseline is b T; C_tot / T has a constant one.
+pub fn fitted_observables(periodic: bool) -> &'static [Fitted] {
+    if periodic {
+        &[
+            ("c_tot", identity, Some(Some("temperature"))),
+            ("c_tot_over_t", identity, Some(None)),
+            ("c_tot_main_grid", identity, Some(Some("temperature"))),
+        ]
+    } else {
+        &[("circulation", f64::abs, None)]
+    }
+}
+
 /// Fits the onset of `observable` (after `transform`) to the runs whose qN
 /// passes `in_range`, with `bootstrap` resamples over seeds.
 pub fn fit_runs(
@@ -250,12 +316,31 @@ pub fn fit_runs(
     in_range: impl Fn(f64) -> bool,
     bootstrap: u64,
 ) -> Option<OnsetFit> {
+    fit_runs_scaled(members, observable, transform, baseline.then_some(None), in_range, bootstrap)
+}
+
+/// [`fit_runs`] with the baseline's regressor: `baseline` None for no
+/// baseline, Some(None) for a constant one, Some(Some(column)) for one
+/// proportional to that column of each run (C_tot's floor ∝ T).
+pub fn fit_runs_scaled(
+    members: &[&RunRow],
+    observable: &str,
+    transform: fn(f64) -> f64,
+    baseline: Option<Option<&str>>,
+    in_range: impl Fn(f64) -> bool,
+    bootstrap: u64,
+) -> Option<OnsetFit> {
+    let scale = baseline.flatten();
+    let baseline = baseline.is_some();
     let mut by_qn: Vec<Group> = Vec::new();
     for r in members.iter().filter(|r| in_range(r.get("qn"))) {
         let (x, v, e) = (r.get("qn"), r.get(observable), r.get(&format!("{observable}_err")));
         match by_qn.iter_mut().find(|g| g.x == x) {
-            Some(g) => g.runs.push((v, e)),
-            None => by_qn.push(Group { x, runs: vec![(v, e)] }),
+            Some(g) => {
+                g.runs.push((v, e));
+                g.scale.push(scale.map_or(1.0, |c| r.get(c)));
+            }
+            None => by_qn.push(Group { x, runs: vec![(v, e)], scale: vec![scale.map_or(1.0, |c| r.get(c))] }),
         }
     }
     fit::fit_with_bootstrap(&by_qn, transform, baseline, bootstrap as usize, 20001)

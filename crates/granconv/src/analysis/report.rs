@@ -58,6 +58,49 @@ fn pm(v: f64, e: f64) -> String {
     }
 }
 
+/// A value with its error for a table, "n/a" where there is none.
+fn pm_or_na(v: f64, e: f64) -> String {
+    if v.is_finite() { pm(v, e) } else { "n/a".into() }
+}
+
+/// Whether a box run spent most windows in the two-roll state.
+fn two_roll(r: &RunRow) -> bool {
+    r.get("two_roll_fraction") > 0.5
+}
+
+/// Why a series has no fit: too few distinct qN for the model's parameters.
+fn no_fit_sentence(members: &[&RunRow], observable: &str, baseline: bool) -> String {
+    let mut qns: Vec<f64> = members.iter().map(|r| r.get("qn")).collect();
+    qns.sort_by(f64::total_cmp);
+    qns.dedup();
+    let needed = super::fit::min_distinct_x(baseline);
+    format!(
+        "No onset fit of `{observable}`: the model has {} parameters and needs runs at {needed} or more distinct qN          in the fit range with a spread over seeds or block errors; this series has {} ({}).\n\n",
+        needed - 1,
+        qns.len(),
+        qns.iter().map(|q| q.to_string()).collect::<Vec<_>>().join(", ")
+    )
+}
+
+/// The fitted onset for a table: "below the lowest qN" when the fit put it
+/// at the edge of its search.
+fn onset_text(f: &OnsetFit) -> String {
+    if f.at_edge { "none in range (rises from the lowest qN)".into() } else { pm(f.onset, f.onset_err) }
+}
+
+/// A small positive or negative value with three significant digits, fixed
+/// point (C_tot tables).
+fn sig3(v: f64) -> String {
+    if !v.is_finite() {
+        return "n/a".into();
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let decimals = (2 - v.abs().log10().floor() as i64).clamp(0, 12) as usize;
+    format!("{v:.decimals$}")
+}
+
 fn fit_of<'a>(fits: &'a [SeriesFit], series: &[(String, String)], observable: &str) -> Option<&'a OnsetFit> {
     fits.iter().find(|f| f.series == series && f.observable == observable).and_then(|f| f.fit.as_ref())
 }
@@ -80,6 +123,14 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
     if !c.missing.is_empty() {
         let _ = writeln!(md, "Not finished (left out of everything below): {}.\n", c.missing.join(", "));
     }
+    let paper = c.plan.analysis.compares_with_paper(&c.plan.name);
+    if !paper {
+        let _ = writeln!(
+            md,
+            "This report is about this sweep alone; the paper's curves are drawn only for its presets (or with \
+             `[analysis] paper = true`).\n"
+        );
+    }
     let all = groups(&c.rows, &super::WITHIN_SERIES);
     let mut names = Vec::new();
     for (k, (key, members)) in all.iter().enumerate() {
@@ -93,33 +144,68 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
         let x1 = members.iter().map(|r| r.get("qn")).fold(0.0, f64::max);
         let title_sides = if periodic { "periodic channel" } else { "box" };
 
-        // Fig. 2: Δ and rescaled Q(0)
-        let delta = means(members, "delta");
-        let heat = means(members, "heat_flux_base");
+        // Fig. 2: Δ and rescaled Q(0); in a box, runs that spent most
+        // windows in the two-roll state are drawn apart, not averaged in
+        let (one_roll, two_rolls_runs): (Vec<&RunRow>, Vec<&RunRow>) =
+            members.iter().copied().partition(|r| periodic || !two_roll(r));
+        let delta = means(&one_roll, "delta");
+        let heat = means(&one_roll, "heat_flux_base");
         let dmax = delta.iter().map(|d| d.1).fold(f64::NEG_INFINITY, f64::max);
         let qmax = heat.iter().map(|d| d.1).fold(f64::NEG_INFINITY, f64::max);
         let scale = round_2(dmax / qmax);
         let scaled: Vec<(f64, f64, f64)> = heat.iter().map(|d| (d.0, d.1 * scale, d.2 * scale)).collect();
         let name = format!("{prefix}fig2-delta-heat-flux");
+        let mean_label = if two_rolls_runs.is_empty() { "mean over seeds" } else { "mean over one-roll runs" };
+        let mut fig2 = vec![
+            mean_series(&format!("Δ ({mean_label})"), &delta, BLUE),
+            mean_series(&format!("Q(0) × {scale}"), &scaled, RED),
+        ];
+        if !two_rolls_runs.is_empty() {
+            let (points, errors) = runs_of(&two_rolls_runs, "delta");
+            fig2.push(
+                Series::new("Δ, two-roll runs (not in the means)", points, Style::Points, GREEN).with_errors(errors),
+            );
+            let (points, errors) = runs_of(&two_rolls_runs, "heat_flux_base");
+            fig2.push(
+                Series::new(
+                    format!("Q(0) × {scale}, two-roll runs"),
+                    points.iter().map(|p| (p.0, p.1 * scale)).collect(),
+                    Style::Points,
+                    GREY,
+                )
+                .with_errors(errors.iter().map(|e| e * scale).collect()),
+            );
+        }
         xy_plot(
             dir,
             &name,
             &format!("Δ = T(0) - T(L) and Q(0) ({title_sides})"),
             "qN",
-            "Δ, Q(0) rescaled",
-            &[mean_series("Δ (mean over seeds)", &delta, BLUE), mean_series(&format!("Q(0) × {scale}"), &scaled, RED)],
+            "Δ / T_base;  Q(0) × factor, Q in T_base^(3/2) m^(-1/2) σ^(-2)",
+            &fig2,
         )?;
         names.push(name.clone());
         let peak = delta.iter().filter(|d| d.1.is_finite()).max_by(|a, b| a.1.total_cmp(&b.1));
         let _ = writeln!(md, "![Δ and Q(0)]({name}.png)\n");
         if let Some(p) = peak {
-            let paper = if periodic { "" } else { "; the paper's Δ (box) peaks near qN ≈ 4" };
+            let paper_peak = if periodic || !paper { "" } else { "; the paper's Δ (box) peaks near qN ≈ 4" };
             let _ = writeln!(
                 md,
-                "Δ is largest at qN = {} (Δ = {}) on this grid of qN{paper}. Q(0) is rescaled onto Δ's axis by the \
-                 factor in the legend; in every run it equals the dissipation rate (summary.json).\n",
+                "Δ is largest at qN = {} (Δ = {}) on this grid of qN{paper_peak}. Q(0) is rescaled onto Δ's axis by the \
+                 factor in the legend; in every run it equals the dissipation rate (summary.json). Error bars: one \
+                 standard error (the spread of the seeds, or one run's block error).\n",
                 p.0,
                 pm(p.1, p.2)
+            );
+        }
+        if !two_rolls_runs.is_empty() {
+            let list: Vec<String> =
+                two_rolls_runs.iter().map(|r| format!("{} (qN = {})", r.name, r.get("qn"))).collect();
+            let _ = writeln!(
+                md,
+                "Runs that spent most of their windows in the two-roll state (`two_roll_fraction` > 1/2 in runs.csv) \
+                 are drawn apart and left out of the means: {}.\n",
+                list.join(", ")
             );
         }
 
@@ -133,49 +219,76 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
                 plot.push(Series::new(label, curve(|x| model(f, x), x1), Style::Dashed, RED));
                 plot.push(Series::new("", curve(|x| -model(f, x), x1), Style::Dashed, RED));
             }
-            let paper = |x: f64| PAPER_BOX.1 * (x - PAPER_BOX.0).max(0.0).sqrt();
-            plot.push(Series::new("±0.04 sqrt(qN - 3.8) (paper)", curve(paper, x1), Style::Line, GREY));
-            plot.push(Series::new("", curve(|x| -paper(x), x1), Style::Line, GREY));
+            if paper {
+                let paper = |x: f64| PAPER_BOX.1 * (x - PAPER_BOX.0).max(0.0).sqrt();
+                plot.push(Series::new("±0.04 sqrt(qN - 3.8) (paper)", curve(paper, x1), Style::Line, GREY));
+                plot.push(Series::new("", curve(|x| -paper(x), x1), Style::Line, GREY));
+            }
             let name = format!("{prefix}fig3-circulation");
-            xy_plot(dir, &name, "Circulation Φ (box)", "qN", "Φ", &plot)?;
+            xy_plot(dir, &name, "Circulation Φ (box)", "qN", "Φ / √(T_base/m)", &plot)?;
             names.push(name.clone());
             let _ = writeln!(md, "![Φ against qN]({name}.png)\n");
-            let _ = writeln!(md, "| box | measured | paper |\n|---|---|---|");
             match fit {
                 Some(f) => {
-                    let _ = writeln!(md, "| onset qN_c of \\|Φ\\| | {} | {} |", pm(f.onset, f.onset_err), PAPER_BOX.0);
-                    let _ = writeln!(md, "| amplitude A | {} | {} |", pm(f.amplitude, f.amplitude_err), PAPER_BOX.1);
-                    let _ = writeln!(md, "| rms residual of the fit | {:.4} | |", f.rms_residual);
+                    if paper {
+                        let _ = writeln!(md, "| box | measured | paper |\n|---|---|---|");
+                        let _ =
+                            writeln!(md, "| onset qN_c of \\|Φ\\| | {} | {} |", pm(f.onset, f.onset_err), PAPER_BOX.0);
+                        let _ =
+                            writeln!(md, "| amplitude A | {} | {} |", pm(f.amplitude, f.amplitude_err), PAPER_BOX.1);
+                        let _ = writeln!(md, "| rms residual of the fit | {:.4} | |", f.rms_residual);
+                        if let Some(p) = peak {
+                            let _ = writeln!(md, "| qN of the largest Δ | {} | ≈ 4 |", p.0);
+                        }
+                    } else {
+                        let _ = writeln!(md, "| box | measured |\n|---|---|");
+                        let _ = writeln!(md, "| onset qN_c of \\|Φ\\| | {} |", pm(f.onset, f.onset_err));
+                        let _ = writeln!(md, "| amplitude A | {} |", pm(f.amplitude, f.amplitude_err));
+                        let _ = writeln!(md, "| rms residual of the fit | {:.4} |", f.rms_residual);
+                        if let Some(p) = peak {
+                            let _ = writeln!(md, "| qN of the largest Δ | {} |", p.0);
+                        }
+                    }
+                    let _ = writeln!(md);
+                    let range = c.plan.analysis.fit_max_qn.map_or(String::new(), |h| format!(" up to qN = {h}"));
+                    let _ = writeln!(
+                        md,
+                        "Fit: {} runs{range}, |Φ| = A sqrt(qN - qN_c) above qN_c and 0 below, least squares; errors from {} \
+                         bootstrap resamples over seeds (each value also moved by its own block error). Φ's sign is the roll's \
+                         sense and is random from run to run, so the fit uses |Φ| and the figure shows the signed values.\n",
+                        f.points, f.resamples
+                    );
+                    if paper {
+                        md.push_str(&compare(f, PAPER_BOX, "Φ"));
+                    }
                 }
-                None => {
-                    let _ = writeln!(md, "| onset | too few runs to fit | {} |", PAPER_BOX.0);
-                }
+                None => md.push_str(&no_fit_sentence(members, "circulation", false)),
             }
-            if let Some(p) = peak {
-                let _ = writeln!(md, "| qN of the largest Δ | {} | ≈ 4 |", p.0);
-            }
-            let _ = writeln!(md);
-            let range = c.plan.analysis.fit_max_qn.map_or(String::new(), |h| format!(" up to qN = {h}"));
-            let _ = writeln!(
-                md,
-                "Fit: {} runs{range}, |Φ| = A sqrt(qN - qN_c) above qN_c and 0 below, least squares; errors from {} \
-                 bootstrap resamples over seeds (each value also moved by its own block error). Φ's sign is the roll's \
-                 sense and is random from run to run, so the fit uses |Φ| and the figure shows the signed values.\n",
-                fit.map_or(0, |f| f.points),
-                fit.map_or(0, |f| f.resamples)
-            );
-            if let Some(f) = fit {
-                md.push_str(&compare(f, PAPER_BOX, "Φ"));
-            }
-            md.push_str(&range_table(members, "circulation", f64::abs, false, c.plan.analysis.bootstrap));
+            md.push_str(&range_table(members, "circulation", f64::abs, None, c.plan.analysis.bootstrap));
             md.push_str(&hydrodynamics(dir, &prefix, c, members, fit, &mut names)?);
             md.push_str(&two_rolls(dir, members, fit));
+            md.push_str(&pattern_table(members));
         } else {
             let fit = fit_of(fits, &series, "c_tot");
             let fit_t = fit_of(fits, &series, "c_tot_over_t");
-            for (column, label, f, name) in [
-                ("c_tot", "C_tot", fit, format!("{prefix}fig5-c-tot")),
-                ("c_tot_over_t", "C_tot / T", fit_t, format!("{prefix}c-tot-over-t")),
+            let fit_fine = fit_of(fits, &series, "c_tot_main_grid");
+            let temperature = means(members, "temperature");
+            let corr_cells = c.plan.runs[members[0].index].config.measure.correlation_grid;
+            let main_cells = c.plan.runs[members[0].index].config.measure.grid;
+            let cells = |g: &[i64; 2]| {
+                let [nx, ny] = crate::io::config::MeasureConfig::grid_cells(*g);
+                format!("{nx}×{ny}")
+            };
+            let (corr_text, main_text) = (cells(&corr_cells), cells(&main_cells));
+            for (column, label, f, name, scaled) in [
+                ("c_tot", format!("C_tot ({corr_text} cells)"), fit, format!("{prefix}fig5-c-tot"), true),
+                (
+                    "c_tot_over_t",
+                    format!("C_tot / T ({corr_text} cells)"),
+                    fit_t,
+                    format!("{prefix}c-tot-over-t"),
+                    false,
+                ),
             ] {
                 let (points, errors) = runs_of(members, column);
                 let mut plot = vec![
@@ -183,73 +296,131 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
                     mean_series("mean over seeds", &means(members, column), BLACK),
                 ];
                 if let Some(f) = f {
-                    let label = format!("{:.5} + {:.5} sqrt(qN - {:.2}) (fit)", f.baseline, f.amplitude, f.onset);
-                    plot.push(Series::new(label, curve(|x| model(f, x), x1), Style::Dashed, RED));
+                    if scaled {
+                        // the baseline follows T: the fit at each qN's mean T
+                        let fitted: Vec<(f64, f64)> =
+                            temperature.iter().map(|d| (d.0, super::fit::model_scaled(f, d.0, d.1))).collect();
+                        let label = format!("{:.4} T + {:.5} sqrt(qN - {:.2}) (fit)", f.baseline, f.amplitude, f.onset);
+                        plot.push(Series::new(label, fitted, Style::Dashed, RED));
+                    } else {
+                        let label = format!("{:.4} + {:.4} sqrt(qN - {:.2}) (fit)", f.baseline, f.amplitude, f.onset);
+                        plot.push(Series::new(label, curve(|x| model(f, x), x1), Style::Dashed, RED));
+                    }
                 }
-                if column == "c_tot" {
+                if column == "c_tot" && paper {
                     let paper = |x: f64| PAPER_CHANNEL.1 * (x - PAPER_CHANNEL.0).max(0.0).sqrt();
                     plot.push(Series::new("0.0013 sqrt(qN - 18) (paper)", curve(paper, x1), Style::Line, GREY));
                 }
-                xy_plot(dir, &name, &format!("{label} (periodic channel)"), "qN", label, &plot)?;
+                let unit = if scaled { " / (T_base/m)" } else { " (dimensionless)" };
+                xy_plot(dir, &name, &format!("{label} (periodic channel)"), "qN", &format!("{label}{unit}"), &plot)?;
                 names.push(name.clone());
                 let _ = writeln!(md, "![{label} against qN]({name}.png)\n");
             }
-            let speed = means(members, "roll_speed");
+            // |v| per run: the direction of travel is random, so a mean of signed speeds says nothing
             let name = format!("{prefix}roll-speed");
-            let (points, errors) = runs_of(members, "roll_speed");
+            let abs_points: Vec<(f64, f64)> =
+                members.iter().map(|r| (r.get("qn"), r.get("roll_speed").abs())).collect();
+            let abs_errors: Vec<f64> = members.iter().map(|r| r.get("roll_speed_err")).collect();
+            let mut abs_means = Vec::new();
+            for (_, runs) in groups(members.iter().copied(), &["run.seed"]) {
+                let v: Vec<f64> = runs.iter().map(|r| r.get("roll_speed").abs()).filter(|v| v.is_finite()).collect();
+                if v.is_empty() {
+                    continue;
+                }
+                let n = v.len() as f64;
+                let mean = v.iter().sum::<f64>() / n;
+                let err = if v.len() > 1 {
+                    (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+                } else {
+                    runs[0].get("roll_speed_err")
+                };
+                abs_means.push((runs[0].get("qn"), mean, err));
+            }
             xy_plot(
                 dir,
                 &name,
-                "Travel speed of the rolls (periodic channel)",
+                "Travel speed |v| of the rolls (periodic channel)",
                 "qN",
-                "speed / (σ per unit time)",
+                "|v| / √(T_base/m)",
                 &[
-                    Series::new("each run", points, Style::Points, GREEN).with_errors(errors),
-                    mean_series("mean over seeds", &speed, BLACK),
+                    Series::new("|v|, each run", abs_points, Style::Points, GREEN).with_errors(abs_errors),
+                    mean_series("mean of |v| over seeds", &abs_means, BLACK),
                 ],
             )?;
             names.push(name.clone());
-            let _ = writeln!(md, "| channel | measured | paper |\n|---|---|---|");
-            for (label, f) in [("C_tot", fit), ("C_tot / T", fit_t)] {
+            let _ = writeln!(
+                md,
+                "| channel | measured |{}\n|---|---|{}",
+                if paper { " paper |" } else { "" },
+                if paper { "---|" } else { "" }
+            );
+            for (label, f, paper_value) in [
+                (format!("C_tot ({corr_text} cells, baseline ∝ T)"), fit, Some(PAPER_CHANNEL)),
+                (format!("C_tot / T ({corr_text} cells)"), fit_t, None),
+                (format!("C_tot ({main_text} cells, baseline ∝ T)"), fit_fine, None),
+            ] {
+                let show = |v: Option<f64>| match (paper, v) {
+                    (false, _) => String::new(),
+                    (true, Some(v)) => format!(" {v} |"),
+                    (true, None) => " not reported |".into(),
+                };
                 match f {
                     Some(f) => {
-                        let paper = if label == "C_tot" { PAPER_CHANNEL } else { (f64::NAN, f64::NAN) };
-                        let show = |v: f64| if v.is_finite() { format!("{v}") } else { "not reported".into() };
                         let _ = writeln!(
                             md,
-                            "| onset qN_c of {label} | {} | {} |",
-                            pm(f.onset, f.onset_err),
-                            show(paper.0)
+                            "| onset qN_c of {label} | {} |{}",
+                            onset_text(f),
+                            show(paper_value.map(|p| p.0))
                         );
                         let _ = writeln!(
                             md,
-                            "| amplitude A of {label} | {} | {} |",
+                            "| amplitude A of {label} | {} |{}",
                             pm(f.amplitude, f.amplitude_err),
-                            show(paper.1)
+                            show(paper_value.map(|p| p.1))
                         );
                         let _ = writeln!(
                             md,
-                            "| baseline b of {label} | {} | none fitted |",
-                            pm(f.baseline, f.baseline_err)
+                            "| baseline b of {label} | {} |{}",
+                            pm(f.baseline, f.baseline_err),
+                            if paper { " none fitted |" } else { "" }
                         );
                     }
                     None => {
-                        let _ = writeln!(md, "| onset of {label} | too few runs to fit | |");
+                        let _ = writeln!(md, "| onset of {label} | no fit (below) |{}", if paper { " |" } else { "" });
                     }
                 }
             }
             let _ = writeln!(md);
             let _ = writeln!(
                 md,
-                "Fit: C_tot = b + A sqrt(qN - qN_c) above qN_c and b below, least squares over every run; the baseline b \
-                 is the positive floor that fluctuations give C_tot within a window (docs/MODEL.md), fitted, not assumed. \
-                 Errors from bootstrap resamples over seeds.\n"
+                "Fits: C_tot = b T + A sqrt(qN - qN_c) above qN_c and b T below, least squares over every run, T the \
+                 run's mean granular temperature: the floor that fluctuations give C_tot within a window is ∝ T \
+                 (docs/MODEL.md), so a constant baseline would read the cooling of the gas with qN as an onset; \
+                 C_tot / T has a constant floor, b. Errors from bootstrap resamples over seeds. C_tot depends on the \
+                 size of the cells it correlates (neighbouring small cells share more noise and resolve the roll \
+                 better), so it is given on both grids: the headline is the {corr_text} correlation grid \
+                 (`measure.correlation_grid`, cells of {:.1} σ, the cells Φ uses in the box; the paper does not give \
+                 its cell size), the {main_text} main grid beside it (`c_tot_main_grid` in runs.csv, from each \
+                 window's stored fields).\n",
+                c.rows.first().map_or(f64::NAN, |r| r.get("width"))
+                    / crate::io::config::MeasureConfig::grid_cells(corr_cells)[0] as f64
             );
-            if let Some(f) = fit {
+            for (f, column) in [(fit, "c_tot"), (fit_t, "c_tot_over_t"), (fit_fine, "c_tot_main_grid")] {
+                if f.is_none() {
+                    md.push_str(&no_fit_sentence(members, column, true));
+                }
+            }
+            if let (Some(f), true) = (fit, paper) {
                 md.push_str(&compare(f, PAPER_CHANNEL, "C_tot"));
             }
-            md.push_str(&range_table(members, "c_tot", super::identity, true, c.plan.analysis.bootstrap));
-            md.push_str(&range_table(members, "c_tot_over_t", super::identity, true, c.plan.analysis.bootstrap));
+            md.push_str(&range_table(
+                members,
+                "c_tot",
+                super::identity,
+                Some(Some("temperature")),
+                c.plan.analysis.bootstrap,
+            ));
+            md.push_str(&range_table(members, "c_tot_over_t", super::identity, Some(None), c.plan.analysis.bootstrap));
             md.push_str(&hydrodynamics(dir, &prefix, c, members, fit, &mut names)?);
             md.push_str(&window_table(dir, c, members));
             let _ = writeln!(md, "![roll speed]({name}.png)\n");
@@ -428,7 +599,7 @@ fn range_table(
     members: &[&RunRow],
     observable: &str,
     transform: fn(f64) -> f64,
-    baseline: bool,
+    baseline: Option<Option<&str>>,
     bootstrap: u64,
 ) -> String {
     let mut qns: Vec<f64> = members.iter().map(|r| r.get("qn")).collect();
@@ -441,15 +612,22 @@ fn range_table(
     // at least four qN values above the lowest, so the onset and amplitude are both determined
     let mut onsets = Vec::new();
     for &top in qns.iter().skip(4) {
-        if let Some(f) = super::fit_runs(members, observable, transform, baseline, |q| q <= top, bootstrap) {
+        if let Some(f) = super::fit_runs_scaled(members, observable, transform, baseline, |q| q <= top, bootstrap) {
             onsets.push((f.onset, f.onset_err));
             s.push_str(&format!(
                 "| {top} | {} | {} | {} |\n",
-                pm(f.onset, f.onset_err),
+                onset_text(&f),
                 pm(f.amplitude, f.amplitude_err),
-                if baseline { pm(f.baseline, f.baseline_err) } else { "0 (none)".into() }
+                match baseline {
+                    Some(Some(c)) => format!("{} × {c}", pm(f.baseline, f.baseline_err)),
+                    Some(None) => pm(f.baseline, f.baseline_err),
+                    None => "0 (none)".into(),
+                }
             ));
         }
+    }
+    if onsets.is_empty() {
+        return String::new();
     }
     let lo = onsets.iter().map(|o| o.0).fold(f64::INFINITY, f64::min);
     let hi = onsets.iter().map(|o| o.0).fold(f64::NEG_INFINITY, f64::max);
@@ -500,80 +678,148 @@ fn two_rolls(dir: &Path, members: &[&RunRow], fit: Option<&OnsetFit>) -> String 
     s
 }
 
-/// C_tot for windows 1, 2, 4 and 8 times the run's, from each run's fields.npz.
-fn window_table(dir: &Path, c: &Collected, members: &[&RunRow]) -> String {
-    const LENGTHS: [usize; 4] = [1, 2, 4, 8];
-    let mut by_qn: Vec<(f64, Vec<Vec<f64>>)> = Vec::new();
-    let mut window_cycles = 1;
-    for r in members {
-        let Some(planned) = c.plan.runs.iter().find(|p| p.index == r.index) else { continue };
-        let m = &planned.config.measure;
-        window_cycles = m.window_cycles;
-        let main = crate::io::config::MeasureConfig::grid_cells(m.grid);
-        let corr = crate::io::config::MeasureConfig::grid_cells(m.correlation_grid);
-        let path = dir.join("runs").join(&r.name).join(crate::run_folder::FIELDS_NPZ);
-        let Ok(stored) = crate::io::npz::read_fields(&path, r.get("width"), r.get("height")) else { continue };
-        let values: Vec<f64> = LENGTHS
-            .iter()
-            .map(|&k| {
-                super::windows::c_tot_merged(
-                    main,
-                    corr,
-                    r.periodic,
-                    &stored.window_ux,
-                    &stored.window_uy,
-                    &stored.window_density,
-                    k,
-                )
-                .unwrap_or(f64::NAN)
-            })
-            .collect();
-        let qn = r.get("qn");
-        match by_qn.iter_mut().find(|(q, _)| *q == qn) {
-            Some((_, v)) => v.push(values),
-            None => by_qn.push((qn, vec![values])),
-        }
-    }
-    if by_qn.is_empty() {
+/// The box's pattern qN by qN, from each run's stored windows
+/// (analysis::patterns): the mean of |Φ| over windows beside |mean Φ| (a
+/// roll that reverses has the first but not the second), Φ on the finer
+/// main grid and on circles, the fraction of windows in the two-roll state,
+/// and the reversals of the roll's sense per 10⁴ time units.
+fn pattern_table(members: &[&RunRow]) -> String {
+    if members.iter().all(|r| !r.get("two_roll_fraction").is_finite()) {
         return String::new();
     }
     let mut s = String::from(
-        "C_tot against the averaging window (windows of fields.npz merged, mass-weighted, on the correlation grid; \
-         mean over seeds). A floor from fluctuations shrinks as the window grows; a pattern that outlives the \
-         window keeps its C_tot:\n\n| qN \\ window (cycles) |",
+        "The pattern qN by qN (means over seeds; from each run's windows in fields.npz and windows.csv): \
+         ⟨|Φ|⟩ is the mean over windows of |Φ|, |⟨Φ⟩| the modulus of the run's mean Φ (they part when the roll \
+         reverses within a run); |Φ| on the main grid and on circles around the centre (eight radii up to 0.45 W, \
+         the field interpolated) test the measure; two-roll windows are those whose column flux J(x) projects \
+         more on cos(2πx/W) than on cos(πx/W); a reversal is Φ crossing from beyond +½⟨|Φ|⟩ to beyond −½⟨|Φ|⟩ or \
+         back.\n\n\
+         | qN | runs | ⟨\\|Φ\\|⟩ | \\|⟨Φ⟩\\| | \\|Φ\\| main grid | \\|Φ\\| circles | two-roll windows | reversals per 10⁴ time units | measured time per run |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
     );
-    for k in LENGTHS {
-        s.push_str(&format!(" {} |", k as i64 * window_cycles));
-    }
-    s.push_str("\n|---|");
-    s.push_str(&"---|".repeat(LENGTHS.len()));
-    s.push('\n');
-    for (qn, runs) in &by_qn {
-        s.push_str(&format!("| {qn} |"));
-        for k in 0..LENGTHS.len() {
-            let v: Vec<f64> = runs.iter().map(|r| r[k]).filter(|v| v.is_finite()).collect();
-            let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
-            s.push_str(&format!(" {mean:.5} |"));
-        }
-        s.push('\n');
-    }
-    // the first qN whose longest-window C_tot stands well above the lowest qN's
-    let longest = |runs: &Vec<Vec<f64>>| {
-        let v: Vec<f64> = runs.iter().map(|r| r[LENGTHS.len() - 1]).filter(|v| v.is_finite()).collect();
-        v.iter().sum::<f64>() / v.len().max(1) as f64
-    };
-    by_qn.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let floor = longest(&by_qn[0].1);
-    if let Some((qn, runs)) = by_qn.iter().find(|(_, runs)| longest(runs) > 3.0 * floor) {
+    for (_, runs) in groups(members.iter().copied(), &["run.seed"]) {
+        let abs_of = |column: &str| -> (f64, f64) {
+            let v: Vec<f64> = runs.iter().map(|r| r.get(column).abs()).filter(|v| v.is_finite()).collect();
+            let n = v.len() as f64;
+            if v.is_empty() {
+                return (f64::NAN, f64::NAN);
+            }
+            let m = v.iter().sum::<f64>() / n;
+            let e = if v.len() > 1 {
+                (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+            } else {
+                runs[0].get(&format!("{column}_err"))
+            };
+            (m, e)
+        };
+        let (ma, mae) = abs_of("mean_abs_circulation");
+        let (am, ame) = abs_of("circulation");
+        let (fine, fine_e) = abs_of("circulation_main_grid");
+        let (circ, circ_e) = abs_of("circulation_circles");
+        let (two, two_e) = mean_stderr(&runs, "two_roll_fraction");
+        let reversals: f64 = runs.iter().map(|r| r.get("reversals")).filter(|v| v.is_finite()).sum();
+        let time: f64 = runs.iter().map(|r| r.get("measured_time")).filter(|v| v.is_finite()).sum();
+        let rate =
+            if time > 0.0 { format!("{:.2} ({reversals} in all)", 1e4 * reversals / time) } else { "n/a".into() };
         s.push_str(&format!(
-            "\nWith windows of {} cycles, C_tot first stands above three times its value at qN = {} ({floor:.5}) at \
-             qN = {qn} ({:.5}): there the correlation outlives the windows, which the fluctuation floor does not.\n",
-            LENGTHS[LENGTHS.len() - 1] as i64 * window_cycles,
-            by_qn[0].0,
-            longest(runs)
+            "| {} | {} | {} | {} | {} | {} | {} | {rate} | {} |\n",
+            runs[0].get("qn"),
+            runs.len(),
+            pm_or_na(ma, mae),
+            pm_or_na(am, ame),
+            pm_or_na(fine, fine_e),
+            pm_or_na(circ, circ_e),
+            pm_or_na(two, two_e),
+            if time > 0.0 { format!("{:.3e}", time / runs.len() as f64) } else { "n/a".into() }
         ));
     }
     s.push('\n');
+    s
+}
+
+/// C_tot against the window length and the cell size, from each run's
+/// fields.npz (windows merged, mass-weighted), with the floor extrapolated
+/// to infinitely long windows (analysis::patterns::extrapolate_floor).
+fn window_table(dir: &Path, c: &Collected, members: &[&RunRow]) -> String {
+    use super::patterns::{WINDOW_LENGTHS, extrapolate_floor};
+    let Some(first) = c.plan.runs.iter().find(|p| p.index == members[0].index) else { return String::new() };
+    let m = &first.config.measure;
+    let window_cycles = m.window_cycles;
+    let main = crate::io::config::MeasureConfig::grid_cells(m.grid);
+    let corr = crate::io::config::MeasureConfig::grid_cells(m.correlation_grid);
+    // the grids: the correlation grid, the main grid, and one with cells twice the correlation grid's
+    let mut grids = vec![corr, main];
+    let coarse = [corr[0] / 2, corr[1] / 2];
+    if coarse[0] >= 2 && coarse[1] >= 2 && main[0] % coarse[0] == 0 && main[1] % coarse[1] == 0 {
+        grids.push(coarse);
+    }
+    grids.dedup();
+    // [grid][qN] → per run the values per length
+    let mut tables: Vec<Vec<(f64, Vec<Vec<f64>>)>> = vec![Vec::new(); grids.len()];
+    for r in members {
+        let path = dir.join("runs").join(&r.name).join(crate::run_folder::FIELDS_NPZ);
+        let Ok(stored) = crate::io::npz::read_fields(&path, r.get("width"), r.get("height")) else { continue };
+        for (g, cells) in grids.iter().enumerate() {
+            let values: Vec<f64> = WINDOW_LENGTHS
+                .iter()
+                .map(|&k| {
+                    super::windows::c_tot_merged(
+                        main,
+                        *cells,
+                        r.periodic,
+                        &stored.window_ux,
+                        &stored.window_uy,
+                        &stored.window_density,
+                        k,
+                    )
+                    // a mean over fewer than two blocks says nothing of the floor
+                    .filter(|_| 2 * k <= stored.window_ux.len())
+                    .unwrap_or(f64::NAN)
+                })
+                .collect();
+            let qn = r.get("qn");
+            match tables[g].iter_mut().find(|(q, _)| *q == qn) {
+                Some((_, v)) => v.push(values),
+                None => tables[g].push((qn, vec![values])),
+            }
+        }
+    }
+    if tables.iter().all(Vec::is_empty) {
+        return String::new();
+    }
+    let mut s = String::from(
+        "C_tot against the averaging window and the cell size (windows of fields.npz merged, mass-weighted; mean \
+         over seeds; n/a where a run has fewer than two merged windows). Within a window the fluctuations give C_tot \
+         a floor that falls as 1/(window length); a pattern that outlives the window keeps its C_tot. The last \
+         column extrapolates C(k) = C_∞ + a/k over the lengths shown: C_∞ is the part of C_tot that no window length \
+         removes.\n\n",
+    );
+    let mean_of = |runs: &Vec<Vec<f64>>, k: usize| -> f64 {
+        let v: Vec<f64> = runs.iter().map(|r| r[k]).filter(|v| v.is_finite()).collect();
+        if v.is_empty() { f64::NAN } else { v.iter().sum::<f64>() / v.len() as f64 }
+    };
+    let show = sig3;
+    for (g, cells) in grids.iter().enumerate() {
+        let mut rows = tables[g].clone();
+        rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+        s.push_str(&format!("Cells {}×{}:\n\n| qN \\ window (cycles) |", cells[0], cells[1]));
+        for k in WINDOW_LENGTHS {
+            s.push_str(&format!(" {} |", k as i64 * window_cycles));
+        }
+        s.push_str(" ∞ (extrapolated) |\n|---|");
+        s.push_str(&"---|".repeat(WINDOW_LENGTHS.len() + 1));
+        s.push('\n');
+        for (qn, runs) in &rows {
+            let means: Vec<f64> = (0..WINDOW_LENGTHS.len()).map(|k| mean_of(runs, k)).collect();
+            s.push_str(&format!("| {qn} |"));
+            for v in &means {
+                s.push_str(&format!(" {} |", show(*v)));
+            }
+            let inf = extrapolate_floor(&WINDOW_LENGTHS, &means).map_or(f64::NAN, |f| f.0);
+            s.push_str(&format!(" {} |\n", show(inf)));
+        }
+        s.push('\n');
+    }
     s
 }
 

@@ -61,9 +61,18 @@ pub struct AnalysisConfig {
     pub fit_max_qn: Option<f64>,
     /// Bootstrap resamples for the fit uncertainties.
     pub bootstrap: u64,
+    /// Draw and compare with the paper's curves (default: only for the
+    /// sweeps named after the paper's presets, paper-box and paper-channel).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper: Option<bool>,
 }
 
 impl AnalysisConfig {
+    /// Whether the report of the sweep `name` compares with the paper.
+    pub fn compares_with_paper(&self, name: &str) -> bool {
+        self.paper.unwrap_or(name == "paper-box" || name == "paper-channel")
+    }
+
     /// Whether a run at this qN enters the fits.
     pub fn in_fit_range(&self, qn: f64) -> bool {
         self.fit_min_qn.is_none_or(|lo| qn >= lo) && self.fit_max_qn.is_none_or(|hi| qn <= hi)
@@ -72,7 +81,7 @@ impl AnalysisConfig {
 
 impl Default for AnalysisConfig {
     fn default() -> Self {
-        AnalysisConfig { fit_min_qn: None, fit_max_qn: None, bootstrap: 1000 }
+        AnalysisConfig { fit_min_qn: None, fit_max_qn: None, bootstrap: 1000, paper: None }
     }
 }
 

@@ -179,8 +179,8 @@ pub fn markdown(rows: &[Row]) -> String {
         let expected = if r.kind == "at_least" { format!("≥ {}", number(r.expected)) } else { number(r.expected) };
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} |\n",
-            r.check,
-            r.quantity,
+            md_cell(&r.check),
+            md_cell(&r.quantity),
             expected,
             measured,
             number(r.tolerance),
@@ -188,6 +188,12 @@ pub fn markdown(rows: &[Row]) -> String {
         ));
     }
     s
+}
+
+/// A table cell's text with `|` escaped, so that quantities like |Φ| do
+/// not split the row.
+pub fn md_cell(text: &str) -> String {
+    text.replace('|', "\\|")
 }
 
 /// The table as CSV.
@@ -200,4 +206,29 @@ pub fn csv(rows: &[Row]) -> String {
         ));
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn markdown_cells_escape_bars() {
+        assert_eq!(md_cell("|Φ| at qN = 20"), "\\|Φ\\| at qN = 20");
+        let row = Row {
+            check: "c".into(),
+            quantity: "|P_x|".into(),
+            kind: "within",
+            expected: 0.0,
+            measured: 0.0,
+            error: f64::NAN,
+            tolerance: 1.0,
+            pass: true,
+        };
+        let table = markdown(&[row]);
+        let line = table.lines().nth(2).unwrap();
+        // seven unescaped bars: six cells
+        let bars = line.match_indices('|').filter(|(k, _)| *k == 0 || &line[k - 1..*k] != "\\").count();
+        assert_eq!(bars, 7, "{line}");
+    }
 }
