@@ -33,6 +33,7 @@ __all__ = [
     "run",
     "resume",
     "load",
+    "movie",
     "sweep",
     "collect",
     "theory",
@@ -513,6 +514,17 @@ def _sweep_toml(d: Mapping[str, Any]) -> str:
             for k, v in _flatten(value):
                 lines.append(f"{json.dumps(k)} = {_toml_value(v)}")
     return "\n".join(lines) + "\n"
+
+
+def movie(
+    path: PathLike, *, fps: int = 8, max_frames: int = 240, width: int = 720, disks: bool = False
+) -> dict[str, int]:
+    """Animates a finished run as ``granconv movie`` does: ``movie.gif`` (a
+    box: the velocity field over density window by window; a channel: J(x)
+    and the mass-flux field), and with ``disks=True`` ``disks.gif`` from its
+    snapshots. Returns {file path: frames}. Bad input raises ValueError."""
+    written = _core.movie(str(path), fps, max_frames, width, disks)
+    return {p: n for p, n in written}
 
 
 def collect(path: PathLike) -> SweepResult:

@@ -39,6 +39,9 @@ def theory(
 def collect(path: str) -> None:
     """Writes runs.csv, aggregated.csv, fits.json, figures and report.md of a sweep folder."""
 
+def movie(path: str, fps: int = 8, max_frames: int = 240, width: int = 720, disks: bool = False) -> list[tuple[str, int]]:
+    """Writes movie.gif (and disks.gif) of a finished run; returns (path, frames) of each."""
+
 class Simulation:
     n: int
     time: float

@@ -194,6 +194,23 @@ fn collect(py: Python<'_>, path: &str) -> PyResult<()> {
     py.detach(|| granconv::analysis::analyse(Path::new(path)).map(|_| ())).map_err(to_py)
 }
 
+/// GIF animations of a finished run (`granconv movie`): returns the written
+/// files' paths and frame counts.
+#[pyfunction]
+#[pyo3(signature = (path, fps=8, max_frames=240, width=720, disks=false))]
+fn movie(
+    py: Python<'_>,
+    path: &str,
+    fps: u32,
+    max_frames: usize,
+    width: u32,
+    disks: bool,
+) -> PyResult<Vec<(String, usize)>> {
+    let options = granconv::plot::movie::MovieOptions { fps, max_frames, width, disks };
+    let movies = py.detach(|| granconv::plot::movie::write_movies(Path::new(path), &options)).map_err(to_py)?;
+    Ok(movies.into_iter().map(|m| (m.path.display().to_string(), m.frames)).collect())
+}
+
 /// The granular-hydrodynamics prediction for a config (`granconv theory`):
 /// returns theory.json's text and the conductive profile as five arrays
 /// (height, density, area_fraction, T, heat_flux) on 201 heights; with
@@ -431,6 +448,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(resume, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(collect, m)?)?;
+    m.add_function(wrap_pyfunction!(movie, m)?)?;
     m.add_function(wrap_pyfunction!(theory, m)?)?;
     m.add_class::<Simulation>()?;
     Ok(())

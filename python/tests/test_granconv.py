@@ -364,3 +364,19 @@ def test_a_rough_mixture_runs_from_python_and_its_snapshots_carry_sizes_types_an
     # the step-by-step Simulation runs one species of smooth disks and says so
     with pytest.raises(ValueError, match="species"):
         granconv.Simulation(cfg)
+
+
+def test_movie_writes_gifs_whose_frames_pil_counts(tmp_path):
+    Image = _need("PIL.Image")
+    cfg = granconv.Config(SMALL).set("measure.snapshot_every", 2).set("run.cycles", 6)
+    run = granconv.run(cfg, tmp_path / "r", progress=False, plots=False)
+    written = granconv.movie(run.path, fps=4, width=320, disks=True)
+    assert {Path(p).name: n for p, n in written.items()} == {"movie.gif": 6, "disks.gif": 3}
+    for p, n in written.items():
+        with Image.open(p) as im:
+            assert im.n_frames == n and im.size[0] == 320
+            assert im.info["duration"] == 250  # 4 frames per second
+    with pytest.raises(ValueError, match="fps"):
+        granconv.movie(run.path, fps=0)
+    with pytest.raises(ValueError, match="not a finished run"):
+        granconv.movie(tmp_path)

@@ -5,6 +5,7 @@
 mod bench;
 mod collect_cmd;
 mod config_cmd;
+mod movie_cmd;
 mod plot_cmd;
 mod progress;
 mod run_cmd;
@@ -35,6 +36,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Redraw the pictures of a finished run from its files.
     Plot(plot_cmd::PlotArgs),
+    /// Animate a finished run: its windows' velocity fields (box), J(x) and the mass flux (channel), the disks.
+    Movie(movie_cmd::MovieArgs),
     /// A long run with the numerical invariants checked along the way.
     Soak(soak::SoakArgs),
     /// Run the physics checks against theory, with a table and figures.
@@ -99,6 +102,7 @@ pub fn main() -> i32 {
         Command::Run(args) => run_cmd::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Plot(args) => plot_cmd::run(args),
+        Command::Movie(args) => movie_cmd::run(args),
         Command::Validate(args) => validate_cmd::run(args),
         Command::Soak(args) => soak::run(args),
         Command::Sweep(args) => sweep_cmd::run(args),

@@ -6,6 +6,8 @@
 //! - a strip of windows of the mass flux field (the paper's Fig. 4);
 //! - the density and temperature profiles versus height.
 
+pub mod movie;
+
 use crate::io::output::write_atomic;
 use crate::observe::fields::{Field, ProfileRow};
 use plotters::coord::Shift;
