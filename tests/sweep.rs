@@ -96,9 +96,24 @@ fn a_sweep_runs_every_combination_and_collects_them() {
     assert_eq!(fits["granconv"], env!("CARGO_PKG_VERSION"));
     let observables: Vec<&str> =
         fits["fits"].as_array().unwrap().iter().map(|f| f["observable"].as_str().unwrap()).collect();
-    assert_eq!(observables, ["c_tot", "c_tot_over_t"]);
+    assert_eq!(observables, ["c_tot", "c_tot_over_t", "c_tot_main_grid"]);
+    // two qN values cannot place an onset with a baseline: no fit, and the report says why
+    assert!(fits["fits"].as_array().unwrap().iter().all(|f| f["fit"].is_null()), "{fits}");
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(report.contains("C_tot against the averaging window"), "{report}");
+    assert!(report.contains("No onset fit of `c_tot`") && report.contains("this series has 2 (0, 10)"), "{report}");
+    assert!(!report.contains("-inf") && !report.contains("0.00 ± 0.00"), "{report}");
+    // no zero printed with a sign (the old window table's -0.00000)
+    let signed_zero = |t: &str| t.starts_with("-0") && t.trim_start_matches('-').chars().all(|c| c == '0' || c == '.');
+    assert!(!report.split([' ', '|']).any(signed_zero), "{report}");
+    // not a preset: no comparison with the paper
+    assert!(report.contains("This report is about this sweep alone") && !report.contains("(paper)"), "{report}");
+    assert!(!report.contains("qN_c = 18") && !report.contains("0.0013"), "{report}");
+    // six windows: windows of 4 and more cycles cannot be merged twice
+    assert!(report.contains("| n/a |"), "{report}");
+    // C_tot on both grids in runs.csv
+    let runs_header = runs.lines().find(|l| !l.starts_with('#')).unwrap();
+    assert!(runs_header.contains(",c_tot_main_grid,") && runs_header.contains(",c_tot_extrapolated,"), "{runs_header}");
     // the hydrodynamic prediction for this channel, beside the measurement
     assert!(report.contains("### Granular hydrodynamics"), "{report}");
     assert!(report.contains("puts the onset of this channel (modes k = 2πj/W) at qN_c = "), "{report}");
@@ -112,6 +127,51 @@ fn a_sweep_runs_every_combination_and_collects_them() {
     std::fs::remove_file(out.join("fig5-c-tot.png")).unwrap();
     ok(&granconv(&["plot", out.to_str().unwrap()]));
     assert!(out.join("fig5-c-tot.png").exists());
+}
+
+#[test]
+fn runs_made_one_by_one_under_runs_are_collected_like_a_sweep() {
+    // e.g. runs started with --from, which a sweep file cannot express
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("hysteresis");
+    for (name, qn) in [("a", "0"), ("b", "6"), ("c", "12")] {
+        let out = dir.join("runs").join(name);
+        ok(&granconv(&[
+            "run",
+            "-q",
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+            "--set",
+            "system.n=150",
+            "--set",
+            "run.cycle=50",
+            "--set",
+            "run.cycles=4",
+            "--set",
+            "measure.grid=[6, 6]",
+            "--set",
+            "measure.circulation_grid=[6, 6]",
+            "--set",
+            &format!("collisions.qn={qn}"),
+        ]));
+    }
+    ok(&granconv(&["collect", dir.to_str().unwrap(), "-q"]));
+    let runs = std::fs::read_to_string(dir.join("runs.csv")).unwrap();
+    let mut lines = runs.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    // the one key that differs is the varied one; the box's pattern columns follow
+    assert_eq!(&header[..3], ["index", "name", "collisions.qn"]);
+    for col in ["two_roll_fraction", "reversals", "circulation_main_grid", "circulation_circles", "measured_time"] {
+        assert!(header.contains(&col), "{col} in {header:?}");
+    }
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.iter().map(|r| (r[1], r[2])).collect::<Vec<_>>(), [("a", "0.0"), ("b", "6.0"), ("c", "12.0")]);
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains("# Sweep `hysteresis`") && report.contains("two-roll windows"), "{report}");
+    // a folder with neither a plan nor runs is refused by name
+    let r = granconv(&["collect", tmp.path().join("nothing").to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(2));
 }
 
 #[test]

@@ -109,11 +109,12 @@ pub fn circulation_on_circles(grid: &Grid, ux: &[f64], uy: &[f64], circles: usiz
 pub const WINDOW_LENGTHS: [usize; 5] = [1, 2, 4, 8, 16];
 
 /// C_∞ and a of C(k) = C_∞ + a/k, least squares over the lengths with a
-/// value; None with fewer than two.
+/// value; None with fewer than three (two points fix a line and test
+/// nothing).
 pub fn extrapolate_floor(lengths: &[usize], values: &[f64]) -> Option<(f64, f64)> {
     let pts: Vec<(f64, f64)> =
         lengths.iter().zip(values).filter(|(_, v)| v.is_finite()).map(|(&k, &v)| (1.0 / k as f64, v)).collect();
-    if pts.len() < 2 {
+    if pts.len() < 3 {
         return None;
     }
     let n = pts.len() as f64;
@@ -253,7 +254,7 @@ mod tests {
         let values: Vec<f64> = WINDOW_LENGTHS.iter().map(|&k| 0.002 + 0.004 / k as f64).collect();
         let (c, a) = extrapolate_floor(&WINDOW_LENGTHS, &values).unwrap();
         assert!((c - 0.002).abs() < 1e-15 && (a - 0.004).abs() < 1e-15);
-        assert!(extrapolate_floor(&[1, 2], &[0.1, f64::NAN]).is_none());
+        assert!(extrapolate_floor(&[1, 2, 4], &[0.1, 0.05, f64::NAN]).is_none());
     }
 
     #[test]

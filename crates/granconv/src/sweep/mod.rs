@@ -381,6 +381,9 @@ impl Plan {
     /// Reads the plan a sweep folder holds, with every run's config.
     pub fn read(dir: &Path) -> Result<Plan, String> {
         let path = dir.join("plan.json");
+        if !path.exists() && dir.join("runs").is_dir() {
+            return Plan::of_run_folders(dir);
+        }
         let text = std::fs::read_to_string(&path)
             .map_err(|e| format!("{} is not a sweep folder (cannot read plan.json: {e})", dir.display()))?;
         let mut plan: Plan =
@@ -390,6 +393,83 @@ impl Plan {
             r.config = Config::load(Some(&p), &[]).map_err(|e| e.to_string())?;
         }
         Ok(plan)
+    }
+}
+
+impl Plan {
+    /// A plan for runs made one by one (e.g. `granconv run --from`) in
+    /// DIR/runs/NAME: each run's config.toml, in the order of the names;
+    /// the varied keys are the dotted keys whose values differ between the
+    /// runs (`run.seed` among them when it does). The sweep's name is the
+    /// folder's.
+    pub fn of_run_folders(dir: &Path) -> Result<Plan, String> {
+        let runs_dir = dir.join("runs");
+        let mut names: Vec<String> = std::fs::read_dir(&runs_dir)
+            .map_err(|e| format!("cannot read {}: {e}", runs_dir.display()))?
+            .filter_map(|e| e.ok())
+            .filter(|e| e.path().join(crate::run_folder::CONFIG).is_file())
+            .filter_map(|e| e.file_name().to_str().map(str::to_string))
+            .collect();
+        names.sort();
+        if names.is_empty() {
+            return Err(format!("{} has neither plan.json nor runs with a config.toml under runs/", dir.display()));
+        }
+        let mut configs = Vec::new();
+        let mut flat: Vec<Vec<(String, toml::Value)>> = Vec::new();
+        for n in &names {
+            let p = runs_dir.join(n).join(crate::run_folder::CONFIG);
+            configs.push(Config::load(Some(&p), &[]).map_err(|e| e.to_string())?);
+            let text = std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+            let table: toml::Table = toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))?;
+            let mut keys = Vec::new();
+            flatten_keys(&table, "", &mut keys);
+            flat.push(keys);
+        }
+        // keys whose values differ (or that some runs lack), in the first run's order
+        let mut all_keys: Vec<String> = Vec::new();
+        for keys in &flat {
+            for (k, _) in keys {
+                if !all_keys.contains(k) {
+                    all_keys.push(k.clone());
+                }
+            }
+        }
+        let value = |run: usize, key: &str| flat[run].iter().find(|(k, _)| k == key).map(|(_, v)| v.clone());
+        let vary: Vec<String> =
+            all_keys.into_iter().filter(|k| (1..names.len()).any(|r| value(r, k) != value(0, k))).collect();
+        let runs = names
+            .iter()
+            .zip(configs)
+            .enumerate()
+            .map(|(index, (name, config))| PlannedRun {
+                index,
+                name: name.clone(),
+                values: vary
+                    .iter()
+                    .map(|k| (k.clone(), value(index, k).unwrap_or(toml::Value::String("(unset)".into()))))
+                    .collect(),
+                config,
+            })
+            .collect();
+        let name = dir.file_name().and_then(|n| n.to_str()).unwrap_or("runs").to_string();
+        Ok(Plan {
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            name,
+            vary,
+            analysis: AnalysisConfig::default(),
+            runs,
+        })
+    }
+}
+
+/// Dotted keys and values of a TOML table (arrays of tables as one value).
+fn flatten_keys(table: &toml::Table, prefix: &str, out: &mut Vec<(String, toml::Value)>) {
+    for (k, v) in table {
+        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match v {
+            toml::Value::Table(t) => flatten_keys(t, &key, out),
+            v => out.push((key, v.clone())),
+        }
     }
 }
 
