@@ -294,6 +294,8 @@ pub type Fitted = (&'static str, fn(f64) -> f64, Option<Option<&'static str>>);
 
 /// The onset fits of a series. The channel's C_tot has a fluctuation floor
 /// ∝ T (docs/MODEL.md), so its baseline is b T; C_tot / T has a constant one.
+/// The box's |Φ| of the run's mean has none; ⟨|Φ|⟩ over windows has the
+/// noise floor of one window's Φ.
 pub fn fitted_observables(periodic: bool) -> &'static [Fitted] {
     if periodic {
         &[
@@ -302,7 +304,9 @@ pub fn fitted_observables(periodic: bool) -> &'static [Fitted] {
             ("c_tot_main_grid", identity, Some(Some("temperature"))),
         ]
     } else {
-        &[("circulation", f64::abs, None)]
+        // |mean Φ| (0 below onset) and the mean over windows of |Φ|, whose
+        // floor is the noise of one window's Φ
+        &[("circulation", f64::abs, None), ("mean_abs_circulation", identity, Some(None))]
     }
 }
 

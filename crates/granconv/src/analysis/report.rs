@@ -264,6 +264,21 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
                 }
                 None => md.push_str(&no_fit_sentence(members, "circulation", false)),
             }
+            match fit_of(fits, &series, "mean_abs_circulation") {
+                Some(f) => {
+                    let _ = writeln!(
+                        md,
+                        "The mean over windows of |Φ|, ⟨|Φ|⟩ = b + A sqrt(qN - qN_c) above qN_c and b below (b: the noise \
+                         of one window's Φ), gives qN_c = {}, A = {}, b = {} ({} runs). It counts a roll that reverses \
+                         within a run, which |⟨Φ⟩| does not (the pattern table below).\n",
+                        onset_text(f),
+                        pm(f.amplitude, f.amplitude_err),
+                        pm(f.baseline, f.baseline_err),
+                        f.points
+                    );
+                }
+                None => md.push_str(&no_fit_sentence(members, "mean_abs_circulation", true)),
+            }
             md.push_str(&range_table(members, "circulation", f64::abs, None, c.plan.analysis.bootstrap));
             md.push_str(&hydrodynamics(dir, &prefix, c, members, fit, &mut names)?);
             md.push_str(&two_rolls(dir, members, fit));
