@@ -765,7 +765,7 @@ fn window_table(dir: &Path, c: &Collected, members: &[&RunRow]) -> String {
     // the grids: the correlation grid, the main grid, and one with cells twice the correlation grid's
     let mut grids = vec![corr, main];
     let coarse = [corr[0] / 2, corr[1] / 2];
-    if coarse[0] >= 2 && coarse[1] >= 2 && main[0] % coarse[0] == 0 && main[1] % coarse[1] == 0 {
+    if coarse[0] >= 2 && coarse[1] >= 2 && main[0].is_multiple_of(coarse[0]) && main[1].is_multiple_of(coarse[1]) {
         grids.push(coarse);
     }
     grids.dedup();

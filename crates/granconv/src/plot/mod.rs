@@ -323,7 +323,7 @@ fn draw_field<DB: DrawingBackend>(
             bar.draw(&PathElement::new(to_px(shaft), BLACK.stroke_width(2))).map_err(err)?;
             bar.draw(&PathElement::new(to_px(head), BLACK.stroke_width(2))).map_err(err)?;
             let font = ("sans-serif", 11).into_font().color(&BLACK);
-            bar.draw(&Text::new(format!("{}", tick(key, key)), (x0 as i32, y as i32 - 16), font.clone()))
+            bar.draw(&Text::new(tick(key, key), (x0 as i32, y as i32 - 16), font.clone()))
                 .map_err(err)?;
             bar.draw(&Text::new(look.arrow_label.clone(), (2, y as i32 + 5), font)).map_err(err)?;
         }
@@ -602,7 +602,7 @@ pub fn run_pictures(
     if periodic && total > 0 {
         let wc = options.window_cycles.max(1);
         let every_cycles = options.strip_every_cycles.unwrap_or(12);
-        let every = (every_cycles % wc == 0).then_some((every_cycles / wc) as usize);
+        let every = every_cycles.is_multiple_of(wc).then_some((every_cycles / wc) as usize);
         let picks = strip_windows(total, every);
         let labels: Vec<String> = picks
             .iter()
@@ -993,7 +993,7 @@ mod tests {
             error_bar_note(&[small.clone(), theory], 0.01).as_deref(),
             Some("error bars (one standard error) are smaller than the markers")
         );
-        assert_eq!(error_bar_note(&[big.clone()], 0.01), None);
+        assert_eq!(error_bar_note(std::slice::from_ref(&big), 0.01), None);
         let note = error_bar_note(&[small, big, bare], 0.01).unwrap();
         assert!(note.contains("“Δ”") && note.contains("no error bars on “MD”"), "{note}");
     }
