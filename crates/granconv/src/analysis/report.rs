@@ -33,11 +33,18 @@ fn runs_of(members: &[&RunRow], column: &str) -> (Vec<(f64, f64)>, Vec<f64>) {
     (points, errors)
 }
 
+/// The runs grouped by everything but the seed, in order of qN.
+fn by_qn<'a>(members: &[&'a RunRow]) -> Vec<Vec<&'a RunRow>> {
+    let mut out: Vec<Vec<&RunRow>> = groups(members.iter().copied(), &["run.seed"]).into_iter().map(|g| g.1).collect();
+    out.sort_by(|a, b| a[0].get("qn").total_cmp(&b[0].get("qn")));
+    out
+}
+
 /// (qN, mean, stderr) over seeds at each qN.
 fn means(members: &[&RunRow], column: &str) -> Vec<(f64, f64, f64)> {
-    groups(members.iter().copied(), &["run.seed"])
+    by_qn(members)
         .iter()
-        .map(|(_, m)| {
+        .map(|m| {
             let (mean, err) = mean_stderr(m, column);
             (m[0].get("qn"), mean, err)
         })
@@ -337,7 +344,7 @@ pub fn write(dir: &Path, c: &Collected, fits: &[SeriesFit]) -> Result<Vec<String
                 members.iter().map(|r| (r.get("qn"), r.get("roll_speed").abs())).collect();
             let abs_errors: Vec<f64> = members.iter().map(|r| r.get("roll_speed_err")).collect();
             let mut abs_means = Vec::new();
-            for (_, runs) in groups(members.iter().copied(), &["run.seed"]) {
+            for runs in by_qn(members) {
                 let v: Vec<f64> = runs.iter().map(|r| r.get("roll_speed").abs()).filter(|v| v.is_finite()).collect();
                 if v.is_empty() {
                     continue;
@@ -712,7 +719,7 @@ fn pattern_table(members: &[&RunRow]) -> String {
          | qN | runs | ⟨\\|Φ\\|⟩ | \\|⟨Φ⟩\\| | \\|Φ\\| main grid | \\|Φ\\| circles | two-roll windows | reversals per 10⁴ time units | measured time per run |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );
-    for (_, runs) in groups(members.iter().copied(), &["run.seed"]) {
+    for runs in by_qn(members) {
         let abs_of = |column: &str| -> (f64, f64) {
             let v: Vec<f64> = runs.iter().map(|r| r.get(column).abs()).filter(|v| v.is_finite()).collect();
             let n = v.len() as f64;
@@ -871,7 +878,7 @@ fn travel_table(members: &[&RunRow]) -> String {
          choice, so it is listed run by run; a run whose speed is more than 3 errors from 0 travels.\n\n\
          | qN | roll speed of each seed | travelling runs | first-mode amplitude (mean over seeds) |\n|---|---|---|---|\n",
     );
-    for (_, runs) in groups(members.iter().copied(), &["run.seed"]) {
+    for runs in by_qn(members) {
         let speeds: Vec<String> = runs.iter().map(|r| pm(r.get("roll_speed"), r.get("roll_speed_err"))).collect();
         let moving = runs.iter().filter(|r| r.get("roll_speed").abs() > 3.0 * r.get("roll_speed_err")).count();
         let (amp, amp_err) = mean_stderr(&runs, "roll_mode_amplitude");
