@@ -169,6 +169,10 @@ fn runs_made_one_by_one_under_runs_are_collected_like_a_sweep() {
     assert_eq!(rows.iter().map(|r| (r[1], r[2])).collect::<Vec<_>>(), [("a", "0.0"), ("b", "6.0"), ("c", "12.0")]);
     let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(report.contains("# Sweep `hysteresis`") && report.contains("two-roll windows"), "{report}");
+    // granconv plot draws such a folder's figures and its runs' pictures
+    std::fs::remove_file(dir.join("fig3-circulation.png")).unwrap();
+    ok(&granconv(&["plot", dir.to_str().unwrap(), "--runs"]));
+    assert!(dir.join("fig3-circulation.png").exists() && dir.join("runs/b/velocity-density.png").exists());
     // a folder with neither a plan nor runs is refused by name
     let r = granconv(&["collect", tmp.path().join("nothing").to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(2));

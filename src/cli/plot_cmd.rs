@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
 pub struct PlotArgs {
-    /// A run's output folder, or a sweep folder (holds plan.json).
+    /// A run's output folder, or a sweep folder (holds plan.json, or runs made one by one under runs/).
     pub dir: PathBuf,
     /// For a sweep folder: redraw every finished run's pictures too.
     #[arg(long)]
@@ -19,7 +19,7 @@ pub struct PlotArgs {
 }
 
 pub fn run(args: PlotArgs) -> Result<(), CliError> {
-    if args.dir.join("plan.json").exists() {
+    if args.dir.join("plan.json").exists() || args.dir.join("runs").is_dir() {
         let collected = granconv::analysis::finished_runs(&args.dir)?;
         if args.runs {
             for r in &collected.rows {

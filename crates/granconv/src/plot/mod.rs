@@ -323,8 +323,7 @@ fn draw_field<DB: DrawingBackend>(
             bar.draw(&PathElement::new(to_px(shaft), BLACK.stroke_width(2))).map_err(err)?;
             bar.draw(&PathElement::new(to_px(head), BLACK.stroke_width(2))).map_err(err)?;
             let font = ("sans-serif", 11).into_font().color(&BLACK);
-            bar.draw(&Text::new(tick(key, key), (x0 as i32, y as i32 - 16), font.clone()))
-                .map_err(err)?;
+            bar.draw(&Text::new(tick(key, key), (x0 as i32, y as i32 - 16), font.clone())).map_err(err)?;
             bar.draw(&Text::new(look.arrow_label.clone(), (2, y as i32 + 5), font)).map_err(err)?;
         }
     }
@@ -811,6 +810,8 @@ fn draw_xy<DB: DrawingBackend>(
         .caption(title, ("sans-serif", 18))
         .margin(14)
         .margin_right(24)
+        // room under the axis for the note on error bars
+        .margin_bottom(30)
         .x_label_area_size(42)
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
@@ -877,7 +878,7 @@ fn draw_xy<DB: DrawingBackend>(
         .map_err(err)?;
     if let Some(note) = note {
         let (_, h) = area.dim_in_pixel();
-        area.draw(&Text::new(note, (90, h as i32 - 14), ("sans-serif", 12).into_font().color(&BLACK))).map_err(err)?;
+        area.draw(&Text::new(note, (90, h as i32 - 22), ("sans-serif", 12).into_font().color(&BLACK))).map_err(err)?;
     }
     Ok(())
 }
