@@ -4,8 +4,9 @@
 //! - the number of rolls in a box: the column-integrated vertical mass flux
 //!   J(x) projected on cos(πx/W) (one roll: up along one wall, down along
 //!   the other) and cos(2πx/W) (two rolls: up in the middle and down along
-//!   both walls, or the reverse); the larger projection names the state, per
-//!   window and for the run's mean field;
+//!   both walls, or the reverse); the larger projection names the state when
+//!   its mode holds at least half of J's variance over x, and a window whose
+//!   J is spread over many modes (noise, no convection) is in neither;
 //! - reversals of the roll's sense: Φ of successive windows crossing from
 //!   above +θ to below −θ or back, θ = ½⟨|Φ|⟩ (a Schmitt trigger, so noise
 //!   around zero does not count each crossing);
@@ -24,22 +25,27 @@ use crate::observe::stats::block_mean_error;
 use std::f64::consts::PI;
 
 /// The projections (a₁, a₂) of J(x) minus its mean on cos(πx/W) and
-/// cos(2πx/W), per unit width.
-pub fn roll_modes(grid: &Grid, uy: &[f64], density: &[f64]) -> (f64, f64) {
+/// cos(2πx/W), and the variance of J over x; a mode a cos(mπx/W) alone
+/// has variance a²/2.
+pub fn roll_modes(grid: &Grid, uy: &[f64], density: &[f64]) -> (f64, f64, f64) {
     let j = column_flux(grid, uy, density);
     let mean = j.iter().sum::<f64>() / j.len().max(1) as f64;
+    let variance = j.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / j.len().max(1) as f64;
     let project = |m: f64| {
         j.iter().enumerate().map(|(i, v)| (v - mean) * (m * PI * (i as f64 + 0.5) / grid.nx as f64).cos()).sum::<f64>()
             * 2.0
             / grid.nx as f64
     };
-    (project(1.0), project(2.0))
+    (project(1.0), project(2.0), variance)
 }
 
-/// 2 when the two-roll mode is the stronger, else 1.
+/// 1 or 2 rolls when that mode is the stronger and holds at least half of
+/// J's variance (a²/2 ≥ var/2), else 0 (no clear roll: noise spreads over
+/// every mode).
 pub fn roll_count(grid: &Grid, uy: &[f64], density: &[f64]) -> u32 {
-    let (a1, a2) = roll_modes(grid, uy, density);
-    if a2.abs() > a1.abs() { 2 } else { 1 }
+    let (a1, a2, variance) = roll_modes(grid, uy, density);
+    let (m, a) = if a2.abs() > a1.abs() { (2, a2) } else { (1, a1) };
+    if variance > 0.0 && a * a >= variance { m } else { 0 }
 }
 
 /// Reversals of the sign of `phi` (successive windows) with the trigger at
@@ -219,6 +225,22 @@ mod tests {
             let (uy, n) = rolls(2.0, sign);
             assert_eq!(roll_count(&grid(), &uy, &n), 2);
         }
+    }
+
+    #[test]
+    fn noise_is_neither_one_nor_two_rolls() {
+        let g = grid();
+        let mut state = 7u64;
+        let mut noise = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let uy: Vec<f64> = (0..g.cells()).map(|_| noise()).collect();
+        assert_eq!(roll_count(&g, &uy, &vec![0.2; g.cells()]), 0);
+        // a roll under noise of a tenth of its amplitude is still one roll
+        let (mut uy, n) = rolls(1.0, 1.0);
+        uy.iter_mut().for_each(|v| *v += 0.1 * noise());
+        assert_eq!(roll_count(&g, &uy, &n), 1);
     }
 
     #[test]

@@ -714,7 +714,8 @@ fn pattern_table(members: &[&RunRow]) -> String {
          ⟨|Φ|⟩ is the mean over windows of |Φ|, |⟨Φ⟩| the modulus of the run's mean Φ (they part when the roll \
          reverses within a run); |Φ| on the main grid and on circles around the centre (eight radii up to 0.45 W, \
          the field interpolated) test the measure; two-roll windows are those whose column flux J(x) projects \
-         more on cos(2πx/W) than on cos(πx/W); a reversal is Φ crossing from beyond +½⟨|Φ|⟩ to beyond −½⟨|Φ|⟩ or \
+         more on cos(2πx/W) than on cos(πx/W), that mode holding at least half of J's variance over x (noise \
+         spreads over every mode and counts as neither); a reversal is Φ crossing from beyond +½⟨|Φ|⟩ to beyond −½⟨|Φ|⟩ or \
          back.\n\n\
          | qN | runs | ⟨\\|Φ\\|⟩ | \\|⟨Φ⟩\\| | \\|Φ\\| main grid | \\|Φ\\| circles | two-roll windows | reversals per 10⁴ time units | measured time per run |\n\
          |---|---|---|---|---|---|---|---|---|\n",
