@@ -245,6 +245,40 @@ fn arrow_path(x0: f64, y0: f64, x1: f64, y1: f64) -> [Vec<(f64, f64)>; 2] {
     [shaft, vec![left, (x1, y1), right]]
 }
 
+/// A chart of the box, x and y in σ from 0 to `width` and `height`, axes
+/// drawn (field pictures and the disks movie).
+fn box_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    width: f64,
+    height: f64,
+) -> Result<
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    String,
+> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .margin_right(18)
+        .x_label_area_size(40)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..width, 0.0..height)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(5)
+        .y_labels(6)
+        .x_label_formatter(&|v| tick(*v, width))
+        .y_label_formatter(&|v| tick(*v, height))
+        .x_desc("x / σ")
+        .y_desc("y / σ")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
 /// Arrows of a vector field over a colour map of `background` on the plot
 /// part of `area`; the colour bar and the arrow key go to `bar` when given.
 #[allow(clippy::too_many_arguments)]
@@ -260,27 +294,7 @@ fn draw_field<DB: DrawingBackend>(
     look: &FieldLook,
 ) -> PlotResult {
     let g = field.grid;
-    let mut chart = ChartBuilder::on(main)
-        .caption(title, ("sans-serif", 18))
-        .margin(10)
-        .margin_right(18)
-        .x_label_area_size(40)
-        .y_label_area_size(50)
-        .build_cartesian_2d(0.0..g.width, 0.0..g.height)
-        .map_err(err)?;
-    let (w, h) = (g.width, g.height);
-    chart
-        .configure_mesh()
-        .disable_mesh()
-        .x_labels(5)
-        .y_labels(6)
-        .x_label_formatter(&|v| tick(*v, w))
-        .y_label_formatter(&|v| tick(*v, h))
-        .x_desc("x / σ")
-        .y_desc("y / σ")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(err)?;
+    let mut chart = box_chart(main, title, g.width, g.height)?;
     let (lo, hi) = look.range;
     let (dx, dy) = (g.dx(), g.dy());
     chart
@@ -663,11 +677,12 @@ pub fn diverging(t: f64) -> RGBColor {
 pub const SPACE_TIME_ROWS: usize = 400;
 
 /// Consecutive blocks of the fine series averaged `k` at a time so that at
-/// most [`SPACE_TIME_ROWS`] rows remain (a last partial group is dropped),
-/// each minus its mean over x; the times are each group's last.
-pub fn space_time_rows(times: &[f64], rows: &[Vec<f64>]) -> (Vec<f64>, Vec<Vec<f64>>) {
+/// most `max_rows` rows remain (a last partial group is dropped), each minus
+/// its mean over x; the times are each group's last. The space-time picture
+/// and the channel's movie both draw these.
+pub fn block_rows(times: &[f64], rows: &[Vec<f64>], max_rows: usize) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = rows.len().min(times.len());
-    let k = n.div_ceil(SPACE_TIME_ROWS).max(1);
+    let k = n.div_ceil(max_rows.max(1)).max(1);
     let groups = n / k;
     let mut out_t = Vec::with_capacity(groups);
     let mut out = Vec::with_capacity(groups);
@@ -685,11 +700,11 @@ pub fn space_time_rows(times: &[f64], rows: &[Vec<f64>]) -> (Vec<f64>, Vec<Vec<f
 /// A space-time diagram of J(x) minus its mean over x (the whole gas
 /// bouncing on the base would hide the rolls): time upwards, consecutive
 /// blocks of the fine series at `times` averaged into at most
-/// [`SPACE_TIME_ROWS`] rows ([`space_time_rows`]), one column per grid
+/// [`SPACE_TIME_ROWS`] rows ([`block_rows`]), one column per grid
 /// column, on a symmetric colour scale. Travelling rolls draw slanted
 /// stripes.
 pub fn space_time(dir: &Path, name: &str, width: f64, times: &[f64], rows: &[Vec<f64>], title: &str) -> PlotResult {
-    let (times, rows) = space_time_rows(times, rows);
+    let (times, rows) = block_rows(times, rows, SPACE_TIME_ROWS);
     let times = times.as_slice();
     let columns = rows.first().map_or(0, Vec::len);
     let scale = rows.iter().flatten().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
@@ -973,12 +988,12 @@ mod tests {
     fn space_time_rows_average_blocks_and_remove_the_mean_over_x() {
         let times: Vec<f64> = (0..1000).map(|k| k as f64).collect();
         let rows: Vec<Vec<f64>> = (0..1000).map(|k| vec![k as f64, k as f64 + 2.0]).collect();
-        let (t, r) = space_time_rows(&times, &rows);
+        let (t, r) = block_rows(&times, &rows, SPACE_TIME_ROWS);
         // 1000 blocks, 3 per row: 333 rows, the last block dropped
         assert_eq!(r.len(), 333);
         assert_eq!(t[0], 2.0);
         assert_eq!(r[0], vec![-1.0, 1.0]);
-        let (t, r) = space_time_rows(&times[..10], &rows[..10]);
+        let (t, r) = block_rows(&times[..10], &rows[..10], SPACE_TIME_ROWS);
         assert_eq!((t.len(), r.len()), (10, 10));
     }
 

@@ -284,33 +284,25 @@ fn channel_movie(
 ) -> Result<usize, Error> {
     let field = &stored.field;
     let g = field.grid;
-    // the J(x) frames: blocks of the fine series averaged, or the windows
-    let (times, rows): (Vec<f64>, Vec<Vec<f64>>) = if stored.roll_flux.is_empty() {
-        let rows = stored
+    // the J(x) frames, each minus its mean over x: blocks of the fine
+    // series averaged down to max_frames, or (older files) the windows
+    let (times, rows) = if stored.roll_flux.is_empty() {
+        let rows: Vec<Vec<f64>> = stored
             .window_uy
             .iter()
             .zip(&stored.window_density)
             .map(|(u, n)| crate::observe::rolls::column_flux(&g, u, n))
             .collect();
-        (stored.window_time.clone(), rows)
+        // a file without window times still gets its frames (time unknown)
+        let times = if stored.window_time.len() == rows.len() {
+            stored.window_time.clone()
+        } else {
+            vec![f64::NAN; rows.len()]
+        };
+        super::block_rows(&times, &rows, usize::MAX)
     } else {
-        let n = stored.roll_flux.len().min(stored.roll_time.len());
-        let k = n.div_ceil(options.max_frames).max(1);
-        (0..n / k)
-            .map(|f| {
-                let block = &stored.roll_flux[f * k..(f + 1) * k];
-                let mean = (0..g.nx).map(|c| block.iter().map(|r| r[c]).sum::<f64>() / k as f64).collect();
-                (stored.roll_time[(f + 1) * k - 1], mean)
-            })
-            .unzip()
+        super::block_rows(&stored.roll_time, &stored.roll_flux, options.max_frames)
     };
-    let rows: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|j| {
-            let mean = j.iter().sum::<f64>() / j.len().max(1) as f64;
-            j.iter().map(|v| v - mean).collect()
-        })
-        .collect();
     let picks = frame_picks(rows.len(), options.max_frames);
     let jmax = rows.iter().flatten().filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max(v.abs())).max(1e-12);
     // the window each frame falls in
@@ -414,26 +406,7 @@ fn disks_movie(
         let disks = crate::io::dump::read_lammps(snapshots, Some(f)).map_err(Error::Input)?;
         gif.frame(&|area| {
             let (main, bar) = area.split_horizontally(area.dim_in_pixel().0 as i32 - 120);
-            let mut chart = ChartBuilder::on(&main)
-                .caption(format!("qN = {qn}: disks, snapshot {f}"), ("sans-serif", 18))
-                .margin(10)
-                .margin_right(18)
-                .x_label_area_size(40)
-                .y_label_area_size(50)
-                .build_cartesian_2d(0.0..width, 0.0..height)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_labels(5)
-                .y_labels(6)
-                .x_label_formatter(&|v| tick(*v, width))
-                .y_label_formatter(&|v| tick(*v, height))
-                .x_desc("x / σ")
-                .y_desc("y / σ")
-                .label_style(("sans-serif", 14))
-                .draw()
-                .map_err(err)?;
+            let mut chart = super::box_chart(&main, &format!("qN = {qn}: disks, snapshot {f}"), width, height)?;
             let px = chart.plotting_area().dim_in_pixel().0 as f64 / width;
             let radius = (0.5 * px).round().max(1.0) as i32;
             chart
