@@ -4,8 +4,9 @@
 //! Time is cut into buckets of width Δt. An event goes into the bucket of its
 //! time; only the bucket being served is kept ordered, in a small binary
 //! heap. Replacing a particle's event never searches: the old entry stays
-//! where it is and is recognised as stale by its version number when its
-//! bucket comes up. Events beyond the ring's horizon wait in an overflow
+//! where it is and is recognised as stale when its bucket comes up, its
+//! time no longer being the particle's (an entry whose time is the
+//! particle's is its pending event, whichever copy is served). Events beyond the ring's horizon wait in an overflow
 //! list. So a new event costs one append to a bucket, wherever it is — no
 //! walk through a tree of N leaves, whose lower levels miss the cache at
 //! millions of disks.
@@ -22,7 +23,6 @@ struct Entry {
     /// Bits of the (non-negative) time: their integer order is the time order.
     time_bits: u64,
     particle: u32,
-    version: u32,
 }
 
 /// Mean number of events wanted per bucket.
@@ -30,14 +30,31 @@ const EVENTS_PER_BUCKET: f64 = 8.0;
 /// Horizon of the ring, in mean times to a particle's next event.
 const HORIZON: f64 = 6.0;
 
+/// A bucket's entry in the shared pool: singly linked, `next` an index
+/// into the pool or `NIL`.
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    time_bits: u64,
+    particle: u32,
+    next: u32,
+}
+
+const NIL: u32 = u32::MAX;
+
 #[derive(Clone, Debug)]
 pub struct Calendar {
     times: Vec<f64>,
-    versions: Vec<u32>,
     width: f64,
     inv_width: f64,
-    ring: Vec<Vec<Entry>>,
-    overflow: Vec<Entry>,
+    /// Head of each bucket's list in `pool` (a power of two of them).
+    heads: Vec<u32>,
+    /// Head of the list of entries beyond the ring's horizon.
+    overflow: u32,
+    /// Every bucket's entries, linked; freed nodes are kept in a free list
+    /// and reused, so the pool holds about as many nodes as there are
+    /// entries (live and stale) at once: ~1.3 per particle, 16 bytes each.
+    pool: Vec<Node>,
+    free: u32,
     /// First bucket index the ring holds, and the bucket being served.
     base: u64,
     current: u64,
@@ -49,16 +66,25 @@ impl Calendar {
     pub fn new(n: usize) -> Self {
         Calendar {
             times: vec![f64::INFINITY; n],
-            versions: vec![0; n],
             width: 1.0,
             inv_width: 1.0,
-            ring: vec![Vec::new(); 1],
-            overflow: Vec::new(),
+            heads: vec![NIL; 1],
+            overflow: NIL,
+            pool: Vec::new(),
+            free: NIL,
             base: 0,
             current: 0,
             heap: BinaryHeap::new(),
             sets_since_rebuild: 0,
         }
+    }
+
+    /// Bytes the calendar holds (capacities, so what it has allocated).
+    pub fn bytes(&self) -> usize {
+        self.times.capacity() * 8
+            + self.heads.capacity() * 4
+            + self.pool.capacity() * std::mem::size_of::<Node>()
+            + self.heap.capacity() * std::mem::size_of::<Entry>()
     }
 
     #[inline(always)]
@@ -76,15 +102,28 @@ impl Calendar {
     pub fn set(&mut self, particle: usize, time: f64) {
         debug_assert!(time >= 0.0, "event times are never negative");
         self.times[particle] = time;
-        let version = self.versions[particle].wrapping_add(1);
-        self.versions[particle] = version;
         self.sets_since_rebuild += 1;
         if self.sets_since_rebuild > 16 * self.times.len() + 1024 {
             self.rebuild();
             return;
         }
         if time.is_finite() {
-            self.place(Entry { time_bits: time.to_bits(), particle: particle as u32, version });
+            self.place(Entry { time_bits: time.to_bits(), particle: particle as u32 });
+        }
+    }
+
+    /// Links an entry at the head of a list.
+    #[inline(always)]
+    fn link(&mut self, head: u32, e: Entry) -> u32 {
+        let node = Node { time_bits: e.time_bits, particle: e.particle, next: head };
+        if self.free != NIL {
+            let k = self.free;
+            self.free = self.pool[k as usize].next;
+            self.pool[k as usize] = node;
+            k
+        } else {
+            self.pool.push(node);
+            (self.pool.len() - 1) as u32
         }
     }
 
@@ -93,17 +132,31 @@ impl Calendar {
         let b = self.bucket_of(f64::from_bits(e.time_bits));
         if b <= self.current {
             self.heap.push(Reverse(e));
-        } else if b < self.base + self.ring.len() as u64 {
-            let slot = (b % self.ring.len() as u64) as usize;
-            self.ring[slot].push(e);
+        } else if b < self.base + self.heads.len() as u64 {
+            let slot = (b & (self.heads.len() as u64 - 1)) as usize;
+            self.heads[slot] = self.link(self.heads[slot], e);
         } else {
-            self.overflow.push(e);
+            self.overflow = self.link(self.overflow, e);
+        }
+    }
+
+    /// Unlinks a whole list, returning its entries to the free list one by
+    /// one as `f` gets them.
+    #[inline]
+    fn drain_list(&mut self, head: u32, mut f: impl FnMut(&mut Self, Entry)) {
+        let mut k = head;
+        while k != NIL {
+            let node = self.pool[k as usize];
+            self.pool[k as usize].next = self.free;
+            self.free = k;
+            f(self, Entry { time_bits: node.time_bits, particle: node.particle });
+            k = node.next;
         }
     }
 
     #[inline(always)]
     fn is_live(&self, e: &Entry) -> bool {
-        self.versions[e.particle as usize] == e.version
+        self.times[e.particle as usize].to_bits() == e.time_bits
     }
 
     /// The earliest event: (time, particle); (+inf, 0) when there is none.
@@ -125,7 +178,7 @@ impl Calendar {
     /// Moves to the next bucket and loads its live entries into the heap;
     /// false when nothing is left anywhere.
     fn advance(&mut self) -> bool {
-        let nb = self.ring.len() as u64;
+        let nb = self.heads.len() as u64;
         for _ in 0..nb {
             self.current += 1;
             if self.current >= self.base + nb {
@@ -136,15 +189,14 @@ impl Calendar {
                     return true;
                 }
             }
-            let slot = (self.current % nb) as usize;
-            if !self.ring[slot].is_empty() {
-                let mut bucket = std::mem::take(&mut self.ring[slot]);
-                for e in bucket.drain(..) {
-                    if self.is_live(&e) {
-                        self.heap.push(Reverse(e));
+            let slot = (self.current & (nb - 1)) as usize;
+            let head = std::mem::replace(&mut self.heads[slot], NIL);
+            if head != NIL {
+                self.drain_list(head, |cal, e| {
+                    if cal.is_live(&e) {
+                        cal.heap.push(Reverse(e));
                     }
-                }
-                self.ring[slot] = bucket;
+                });
                 if !self.heap.is_empty() {
                     return true;
                 }
@@ -165,45 +217,47 @@ impl Calendar {
 
     /// Moves the live overflow entries that now fall inside the ring.
     fn spill_overflow(&mut self) {
-        let overflow = std::mem::take(&mut self.overflow);
-        for e in overflow {
-            if self.is_live(&e) {
-                self.place(e);
+        let head = std::mem::replace(&mut self.overflow, NIL);
+        self.drain_list(head, |cal, e| {
+            if cal.is_live(&e) {
+                cal.place(e);
             }
-        }
+        });
     }
 
     /// Rebuilds the queue from the particles' current event times, choosing
     /// Δt so that a bucket holds a few events: O(N), done every 16 N updates.
     pub fn rebuild(&mut self) {
         self.sets_since_rebuild = 0;
-        let n = self.times.len();
-        let finite: Vec<f64> = self.times.iter().copied().filter(|t| t.is_finite()).collect();
         self.heap.clear();
-        self.overflow.clear();
-        for b in &mut self.ring {
-            b.clear();
-        }
-        if finite.is_empty() {
+        self.pool.clear();
+        self.free = NIL;
+        self.overflow = NIL;
+        self.heads.iter_mut().for_each(|h| *h = NIL);
+        let finite = || self.times.iter().copied().filter(|t| t.is_finite());
+        let count = finite().count();
+        if count == 0 {
             return;
         }
-        let now = finite.iter().copied().fold(f64::INFINITY, f64::min);
-        let mean_ahead = finite.iter().map(|t| t - now).sum::<f64>() / finite.len() as f64;
+        let now = finite().fold(f64::INFINITY, f64::min);
+        let mean_ahead = finite().map(|t| t - now).sum::<f64>() / count as f64;
         // N pending events spread over ~mean_ahead: rate N / mean_ahead
-        let width = if mean_ahead > 0.0 { EVENTS_PER_BUCKET * mean_ahead / finite.len() as f64 } else { 1.0 };
+        let width = if mean_ahead > 0.0 { EVENTS_PER_BUCKET * mean_ahead / count as f64 } else { 1.0 };
         // keep bucket indices far from u64 overflow for any time
         let width = width.max(now * 1e-12).max(1e-300);
-        let buckets = ((HORIZON * finite.len() as f64 / EVENTS_PER_BUCKET) as usize).clamp(16, 1 << 24);
+        // a power of two, so that a bucket's slot is a mask, not a division
+        let buckets = ((HORIZON * count as f64 / EVENTS_PER_BUCKET) as usize).clamp(16, 1 << 24).next_power_of_two();
         self.width = width;
         self.inv_width = 1.0 / width;
-        self.ring.resize_with(buckets, Vec::new);
-        self.ring.truncate(buckets);
+        self.heads.resize(buckets, NIL);
+        self.heads.truncate(buckets);
+        self.heads.shrink_to_fit();
         self.current = self.bucket_of(now);
         self.base = self.current;
-        for i in 0..n {
-            let (t, version) = (self.times[i], self.versions[i]);
+        for i in 0..self.times.len() {
+            let t = self.times[i];
             if t.is_finite() {
-                self.place(Entry { time_bits: t.to_bits(), particle: i as u32, version });
+                self.place(Entry { time_bits: t.to_bits(), particle: i as u32 });
             }
         }
     }

@@ -12,85 +12,47 @@
 //! about 70% of events). This is the square-shell variant of the
 //! neighbour-list EDMD of Smallenburg and of Isobe's exclusive grid.
 
-/// Shell centres binned in a grid of cells, each with its precomputed list of
-/// (distinct) neighbouring cells, 3 × 3 around it with x wrapping when
-/// periodic. All cells share one flat array with a fixed number of slots per
-/// cell, in row-major order, so a scan of three cells in a row reads
-/// consecutive memory instead of chasing pointers (grown, rarely, when a
-/// cell overflows).
+/// Disks binned by the cell of their shell centre. Cells are row-major;
+/// each is a fixed run of `slots + 1` u32 in one flat array (the count,
+/// then the disks' indices), 32 bytes for up to seven disks, so two cells
+/// share a cache line and a 3 × 3 scan reads three short runs of
+/// consecutive memory. The 3 × 3 neighbourhood is worked out per call (x
+/// wrapping when periodic), not stored. The centres themselves stay in the
+/// disks' records: the grid only says who is where. A cell that overflows
+/// doubles every cell's slots (rarely: a 2.2σ cell holds about one shell
+/// centre at the paper's density).
 #[derive(Clone, Debug)]
 pub struct ShellGrid {
     nx: usize,
     ny: usize,
     inv_cell_w: f64,
     inv_cell_h: f64,
+    periodic_x: bool,
+    /// Disks a cell holds before the grid grows (7, 15, 31, …).
     slots: usize,
-    members: Vec<Member>,
-    counts: Vec<u32>,
-    /// (cell, slot in that cell) of each particle, or NONE.
-    place: Vec<(u32, u32)>,
-    around: Vec<[u32; 9]>,
-    around_len: Vec<u8>,
+    /// Per cell: [count, index, index, …], `slots + 1` entries.
+    cells: Vec<u32>,
 }
-
-/// A particle's shell centre, stored in its cell.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct Member {
-    pub x: f32,
-    pub y: f32,
-    pub id: u32,
-}
-
-pub const NONE: u32 = u32::MAX;
 
 impl ShellGrid {
-    pub fn new(n: usize, width: f64, height: f64, min_side: f64, periodic_x: bool) -> Self {
+    /// A grid over [0, width) × [0, height) whose cells are at least
+    /// `min_side` on each side.
+    pub fn new(width: f64, height: f64, min_side: f64, periodic_x: bool) -> Self {
         let nx = ((width / min_side).floor() as usize).max(1);
         let ny = ((height / min_side).floor() as usize).max(1);
-        let mut around = vec![[NONE; 9]; nx * ny];
-        let mut around_len = vec![0u8; nx * ny];
-        for cy in 0..ny {
-            for cx in 0..nx {
-                let c = cy * nx + cx;
-                let mut list: Vec<u32> = Vec::with_capacity(9);
-                for dy in -1i64..=1 {
-                    let yy = cy as i64 + dy;
-                    if yy < 0 || yy >= ny as i64 {
-                        continue;
-                    }
-                    for dx in -1i64..=1 {
-                        let mut xx = cx as i64 + dx;
-                        if periodic_x {
-                            xx = xx.rem_euclid(nx as i64);
-                        } else if xx < 0 || xx >= nx as i64 {
-                            continue;
-                        }
-                        let k = (yy as usize * nx + xx as usize) as u32;
-                        if !list.contains(&k) {
-                            list.push(k);
-                        }
-                    }
-                }
-                around_len[c] = list.len() as u8;
-                around[c][..list.len()].copy_from_slice(&list);
-            }
-        }
-        let slots = 8;
+        let slots = 7;
         ShellGrid {
             nx,
             ny,
             inv_cell_w: nx as f64 / width,
             inv_cell_h: ny as f64 / height,
+            periodic_x,
             slots,
-            members: vec![Member::default(); nx * ny * slots],
-            counts: vec![0; nx * ny],
-            place: vec![(NONE, NONE); n],
-            around,
-            around_len,
+            cells: vec![0; nx * ny * (slots + 1)],
         }
     }
 
-    /// The cell of a point; points outside the box go to the nearest edge cell.
+    /// The cell of a point (clamped into the grid).
     #[inline]
     pub fn cell_at(&self, x: f64, y: f64) -> usize {
         let cx = ((x * self.inv_cell_w) as isize).clamp(0, self.nx as isize - 1) as usize;
@@ -98,165 +60,211 @@ impl ShellGrid {
         cy * self.nx + cx
     }
 
+    /// Number of cells along x and y.
     pub fn cells(&self) -> (usize, usize) {
         (self.nx, self.ny)
     }
 
-    /// Empties every cell, keeping the layout.
+    /// Empties every cell.
     pub fn clear(&mut self) {
-        self.counts.iter_mut().for_each(|c| *c = 0);
-        self.place.iter_mut().for_each(|p| *p = (NONE, NONE));
+        let stride = self.slots + 1;
+        self.cells.iter_mut().step_by(stride).for_each(|c| *c = 0);
     }
 
+    /// Puts disk i into a cell.
     #[inline]
-    pub fn contains(&self, i: usize) -> bool {
-        self.place[i].0 != NONE
-    }
-
-    #[inline]
-    pub fn insert(&mut self, i: usize, cell: usize, x: f32, y: f32) {
-        if self.counts[cell] as usize == self.slots {
+    pub fn insert(&mut self, i: usize, cell: usize) {
+        let stride = self.slots + 1;
+        if self.cells[cell * stride] as usize == self.slots {
             self.grow();
         }
-        let slot = self.counts[cell] as usize;
-        self.members[cell * self.slots + slot] = Member { x, y, id: i as u32 };
-        self.counts[cell] += 1;
-        self.place[i] = (cell as u32, slot as u32);
+        let stride = self.slots + 1;
+        let base = cell * stride;
+        let count = self.cells[base] as usize;
+        self.cells[base + 1 + count] = i as u32;
+        self.cells[base] += 1;
     }
 
+    /// Takes disk i out of a cell; false if it is not there.
     #[inline]
-    pub fn remove(&mut self, i: usize) {
-        let (cell, slot) = self.place[i];
-        let (cell, slot) = (cell as usize, slot as usize);
-        let last = self.counts[cell] as usize - 1;
-        if slot != last {
-            let moved = self.members[cell * self.slots + last];
-            self.members[cell * self.slots + slot] = moved;
-            self.place[moved.id as usize].1 = slot as u32;
+    pub fn remove(&mut self, i: usize, cell: usize) -> bool {
+        let base = cell * (self.slots + 1);
+        let count = self.cells[base] as usize;
+        let ids = &mut self.cells[base + 1..base + 1 + count];
+        match ids.iter().position(|&k| k == i as u32) {
+            Some(pos) => {
+                ids[pos] = ids[count - 1];
+                self.cells[base] -= 1;
+                true
+            }
+            None => false,
         }
-        self.counts[cell] -= 1;
-        self.place[i] = (NONE, NONE);
     }
 
     fn grow(&mut self) {
-        let slots = 2 * self.slots;
-        let mut members = vec![Member::default(); self.counts.len() * slots];
-        for (c, &count) in self.counts.iter().enumerate() {
-            let count = count as usize;
-            members[c * slots..c * slots + count]
-                .copy_from_slice(&self.members[c * self.slots..c * self.slots + count]);
+        let (old, slots) = (self.slots + 1, 2 * self.slots + 1);
+        let mut cells = vec![0; self.nx * self.ny * (slots + 1)];
+        for c in 0..self.nx * self.ny {
+            let count = self.cells[c * old] as usize;
+            cells[c * (slots + 1)..c * (slots + 1) + count + 1]
+                .copy_from_slice(&self.cells[c * old..c * old + count + 1]);
         }
-        self.members = members;
+        self.cells = cells;
         self.slots = slots;
     }
 
-    /// Calls `f` for every shell centre in the cells around `cell`.
+    /// Calls `f` with every disk in the (distinct) cells of the 3 × 3 block
+    /// around `cell`, x wrapping when periodic.
     #[inline]
-    pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(&Member)) {
-        let len = self.around_len[cell] as usize;
-        for &c in &self.around[cell][..len] {
-            let c = c as usize;
-            let start = c * self.slots;
-            for m in &self.members[start..start + self.counts[c] as usize] {
-                f(m);
+    pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(u32)) {
+        let (nx, ny) = (self.nx, self.ny);
+        let (cx, cy) = (cell % nx, cell / nx);
+        let stride = self.slots + 1;
+        // the distinct columns: cx - 1, cx, cx + 1, wrapped or cut
+        let mut cols = [usize::MAX; 3];
+        let mut ncols = 0;
+        for dx in [-1isize, 0, 1] {
+            let mut x = cx as isize + dx;
+            if self.periodic_x {
+                x = x.rem_euclid(nx as isize);
+            } else if x < 0 || x >= nx as isize {
+                continue;
+            }
+            let x = x as usize;
+            if !cols[..ncols].contains(&x) {
+                cols[ncols] = x;
+                ncols += 1;
+            }
+        }
+        for y in cy.saturating_sub(1)..(cy + 2).min(ny) {
+            for &x in &cols[..ncols] {
+                let base = (y * nx + x) * stride;
+                let count = self.cells[base] as usize;
+                for &k in &self.cells[base + 1..base + 1 + count] {
+                    f(k);
+                }
             }
         }
     }
+
+    /// Bytes the grid holds.
+    pub fn bytes(&self) -> usize {
+        self.cells.len() * 4
+    }
 }
 
-/// Symmetric neighbour lists in one flat array with a fixed stride, grown
-/// (rarely, never in steady state) when a disk gains more neighbours than fit.
+/// Symmetric neighbour lists in one flat array with a fixed stride: row i
+/// is [length, neighbour, neighbour, …], so a disk's list and its length
+/// are one cache line (stride 16: up to 15 neighbours). Grown (rarely,
+/// never in steady state) when a disk gains more neighbours than fit.
 #[derive(Clone, Debug)]
 pub struct NeighborTable {
     stride: usize,
-    len: Vec<u32>,
     items: Vec<u32>,
 }
 
 impl NeighborTable {
     pub fn new(n: usize, stride: usize) -> Self {
-        NeighborTable { stride, len: vec![0; n], items: vec![0; n * stride] }
+        NeighborTable { stride, items: vec![0; n * stride] }
     }
 
-    /// The same lists with particle k renamed `new_index[k]`.
-    pub fn renumbered(&self, order: &[u32], new_index: &[u32]) -> NeighborTable {
-        let mut table = NeighborTable::new(self.len.len(), self.stride);
+    /// Number of disks.
+    fn len(&self) -> usize {
+        self.items.len() / self.stride
+    }
+
+    /// Renames every disk: row `new` is old row `order[new]`, its entries
+    /// renamed by `new_index`.
+    pub fn renumber(&mut self, order: &[u32], new_index: &[u32]) {
+        let mut items = vec![0; self.items.len()];
         for (new, &old) in order.iter().enumerate() {
-            for &j in self.of(old as usize) {
-                table.push(new, new_index[j as usize]);
+            let row = &mut items[new * self.stride..(new + 1) * self.stride];
+            let list = self.of(old as usize);
+            row[0] = list.len() as u32;
+            for (slot, &j) in row[1..].iter_mut().zip(list) {
+                *slot = new_index[j as usize];
             }
         }
-        table
+        self.items = items;
     }
 
     #[inline(always)]
     pub fn of(&self, i: usize) -> &[u32] {
         let start = i * self.stride;
-        &self.items[start..start + self.len[i] as usize]
+        let len = self.items[start] as usize;
+        &self.items[start + 1..start + 1 + len]
     }
 
     #[inline]
     pub fn push(&mut self, i: usize, j: u32) {
-        if self.len[i] as usize == self.stride {
+        if self.items[i * self.stride] as usize + 1 == self.stride {
             self.grow();
         }
-        self.items[i * self.stride + self.len[i] as usize] = j;
-        self.len[i] += 1;
+        let start = i * self.stride;
+        let len = self.items[start] as usize;
+        self.items[start + 1 + len] = j;
+        self.items[start] += 1;
     }
 
-    /// Adds the pair (i, j) to both lists when `linked`, without a branch on
-    /// it (whether two shells meet is unpredictable; mispredictions cost more
-    /// than the two stores).
+    /// Adds j to i's list and i to j's if `linked`. Branch-free: the
+    /// entries are always written past the lists' ends and the lengths grow
+    /// only if linked.
     #[inline(always)]
     pub fn link_if(&mut self, i: usize, j: usize, linked: bool) {
-        if self.len[i] as usize == self.stride || self.len[j] as usize == self.stride {
+        let full = |t: &Self, k: usize| t.items[k * t.stride] as usize + 1 == t.stride;
+        if full(self, i) || full(self, j) {
             self.grow();
         }
-        let (li, lj) = (self.len[i] as usize, self.len[j] as usize);
-        self.items[i * self.stride + li] = j as u32;
-        self.items[j * self.stride + lj] = i as u32;
-        self.len[i] += linked as u32;
-        self.len[j] += linked as u32;
+        let (si, sj) = (i * self.stride, j * self.stride);
+        let (li, lj) = (self.items[si] as usize, self.items[sj] as usize);
+        self.items[si + 1 + li] = j as u32;
+        self.items[sj + 1 + lj] = i as u32;
+        self.items[si] += linked as u32;
+        self.items[sj] += linked as u32;
     }
 
-    /// Removes j from i's list (order within a list is not kept). The scan
-    /// runs over the whole (short) list, without an early exit to mispredict.
+    /// Removes j from i's list (order not kept).
     #[inline]
     pub fn remove(&mut self, i: usize, j: u32) {
         let start = i * self.stride;
-        let len = self.len[i] as usize;
-        let list = &mut self.items[start..start + len];
+        let len = self.items[start] as usize;
+        let list = &mut self.items[start + 1..start + 1 + len];
         let mut pos = usize::MAX;
         for (k, &item) in list.iter().enumerate() {
             pos = if item == j { k } else { pos };
         }
         if pos != usize::MAX {
             list[pos] = list[len - 1];
-            self.len[i] -= 1;
+            self.items[start] -= 1;
         }
     }
 
-    /// Removes i from the lists of all its neighbours and empties its own.
+    /// Empties i's list and removes i from its neighbours' lists.
     #[inline]
     pub fn detach(&mut self, i: usize) {
         let start = i * self.stride;
-        for k in 0..self.len[i] as usize {
-            let j = self.items[start + k];
+        for k in 0..self.items[start] as usize {
+            let j = self.items[start + 1 + k];
             self.remove(j as usize, i as u32);
         }
-        self.len[i] = 0;
+        self.items[start] = 0;
     }
 
     fn grow(&mut self) {
-        let n = self.len.len();
+        let n = self.len();
         let stride = self.stride * 2;
         let mut items = vec![0; n * stride];
         for i in 0..n {
-            let len = self.len[i] as usize;
-            items[i * stride..i * stride + len].copy_from_slice(self.of(i));
+            items[i * stride..i * stride + self.stride]
+                .copy_from_slice(&self.items[i * self.stride..(i + 1) * self.stride]);
         }
         self.items = items;
         self.stride = stride;
+    }
+
+    /// Bytes the table holds.
+    pub fn bytes(&self) -> usize {
+        self.items.len() * 4
     }
 }
 
@@ -281,23 +289,45 @@ mod tests {
 
     #[test]
     fn grid_finds_neighbours_across_the_periodic_seam() {
-        let mut g = ShellGrid::new(4, 10.0, 10.0, 2.0, true);
-        for (i, x) in [(0, 0.5), (1, 9.5), (2, 5.0), (3, 0.7)] {
-            g.insert(i, g.cell_at(x, 5.0), x as f32, 5.0);
+        let mut g = ShellGrid::new(10.0, 10.0, 2.0, true);
+        let xs = [(0, 0.5), (1, 9.5), (2, 5.0), (3, 0.7)];
+        for (i, x) in xs {
+            g.insert(i, g.cell_at(x, 5.0));
         }
         let mut seen = vec![];
-        g.for_each_around(g.cell_at(0.5, 5.0), |m| seen.push(m.id));
+        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
         seen.sort();
         assert_eq!(seen, vec![0, 1, 3]);
-        g.remove(0);
+        assert!(g.remove(0, g.cell_at(0.5, 5.0)));
+        assert!(!g.remove(0, g.cell_at(0.5, 5.0)), "a disk is removed once");
         seen.clear();
-        g.for_each_around(g.cell_at(0.5, 5.0), |m| seen.push(m.id));
+        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
         seen.sort();
         assert_eq!(seen, vec![1, 3]);
-        g.remove(3);
-        g.remove(1);
+        assert!(g.remove(3, g.cell_at(0.7, 5.0)));
+        assert!(g.remove(1, g.cell_at(9.5, 5.0)));
         seen.clear();
-        g.for_each_around(g.cell_at(0.5, 5.0), |m| seen.push(m.id));
+        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
         assert!(seen.is_empty());
+    }
+
+    #[test]
+    fn a_full_cell_grows_the_grid_and_keeps_every_disk() {
+        let mut g = ShellGrid::new(10.0, 10.0, 2.0, false);
+        let cell = g.cell_at(5.0, 5.0);
+        for i in 0..40 {
+            g.insert(i, cell);
+        }
+        g.insert(99, g.cell_at(0.1, 0.1));
+        let mut seen = vec![];
+        g.for_each_around(cell, |k| seen.push(k));
+        seen.sort();
+        assert_eq!(seen, (0..40).collect::<Vec<u32>>());
+        // a narrow periodic grid lists each column once
+        let mut narrow = ShellGrid::new(3.0, 10.0, 2.0, true);
+        narrow.insert(7, narrow.cell_at(0.5, 5.0));
+        let mut seen = vec![];
+        narrow.for_each_around(narrow.cell_at(0.5, 5.0), |k| seen.push(k));
+        assert_eq!(seen, vec![7]);
     }
 }

@@ -44,11 +44,11 @@ impl<K: ParticleKind> Simulation<K> {
                 d.x += w;
             }
         }
+        let old_cell = self.shell_cell(self.shell_centre(i));
         let d = *self.disk(i);
         let vx = self.vx(i);
-        if self.grid.contains(i) {
-            self.grid.remove(i);
-        }
+        let was_there = self.grid.remove(i, old_cell);
+        debug_assert!(was_there || self.state.counters.events == 0, "only the first shells are new");
         // centre the shell ahead of the disk, along its velocity: a straight
         // path then crosses more of the square before the next rebuild
         let lead = SHELL_LEAD * self.params.shell / vx.abs().max(d.vy.abs()).max(1e-300);
@@ -57,7 +57,7 @@ impl<K: ParticleKind> Simulation<K> {
         self.disk_mut(i).shell = c32;
         let c = self.shell_centre(i);
         let cell = self.shell_cell(c);
-        self.grid.insert(i, cell, c32[0], c32[1]);
+        self.grid.insert(i, cell);
         if !self.params.pair_collisions {
             self.predict_shell(i);
             self.repredict_cut_wall_search(i);
@@ -65,15 +65,14 @@ impl<K: ParticleKind> Simulation<K> {
             return;
         }
         // remember the old neighbours: their pair times are already known
-        self.mark_epoch = self.mark_epoch.wrapping_add(1);
-        let epoch = self.mark_epoch;
-        for &j in self.neighbors.of(i) {
-            self.marks[j as usize] = epoch;
-        }
+        let mut old = std::mem::take(&mut self.old_neighbors);
+        old.clear();
+        old.extend_from_slice(self.neighbors.of(i));
         self.neighbors.detach(i);
         self.link_neighbors(i, cell, c);
         self.predict_shell(i);
-        self.predict_new_pairs(i, epoch);
+        self.predict_new_pairs(i, &old);
+        self.old_neighbors = old;
         self.repredict_cut_wall_search(i);
         self.schedule(i);
     }
@@ -92,13 +91,15 @@ impl<K: ParticleKind> Simulation<K> {
         let w = self.params.width;
         let periodic = self.periodic;
         let kind = &self.state.disks.kind;
+        let disks = &self.state.disks.disks;
         let neighbors = &mut self.neighbors;
-        self.grid.for_each_around(cell, |m| {
-            let k = m.id as usize;
+        self.grid.for_each_around(cell, |k| {
+            let k = k as usize;
             if k == i {
                 return;
             }
-            let mut dx = (c[0] - m.x as f64).abs();
+            let m = disks[k].shell;
+            let mut dx = (c[0] - m[0] as f64).abs();
             if periodic {
                 dx = dx.rem_euclid(w);
                 dx = dx.min(w - dx);
@@ -107,7 +108,7 @@ impl<K: ParticleKind> Simulation<K> {
             // only if the gap between the squares grown by 2·shell is below
             // their contact distance
             let ex = (dx - reach).max(0.0);
-            let ey = ((c[1] - m.y as f64).abs() - reach).max(0.0);
+            let ey = ((c[1] - m[1] as f64).abs() - reach).max(0.0);
             let contact = kind.contact(i, k);
             neighbors.link_if(i, k, ex * ex + ey * ey < contact * contact * (1.0 + 1e-9));
         });
@@ -116,10 +117,9 @@ impl<K: ParticleKind> Simulation<K> {
     /// Puts disk i's current shell into the grid and links it with the
     /// shells already there.
     pub(crate) fn insert_shell(&mut self, i: usize) {
-        let c32 = self.disk(i).shell;
         let c = self.shell_centre(i);
         let cell = self.shell_cell(c);
-        self.grid.insert(i, cell, c32[0], c32[1]);
+        self.grid.insert(i, cell);
         if self.params.pair_collisions {
             self.link_neighbors(i, cell, c);
         }
@@ -154,12 +154,11 @@ impl<K: ParticleKind> Simulation<K> {
             new_index[old as usize] = new as u32;
         }
         self.state.disks.permute(order, &new_index);
-        self.neighbors = self.neighbors.renumbered(order, &new_index);
+        self.neighbors.renumber(order, &new_index);
         self.grid.clear();
         for i in 0..n {
-            let c = self.disk(i).shell;
             let cell = self.shell_cell(self.shell_centre(i));
-            self.grid.insert(i, cell, c[0], c[1]);
+            self.grid.insert(i, cell);
         }
         self.schedule_all();
     }
@@ -191,15 +190,15 @@ impl<K: ParticleKind> Simulation<K> {
     }
 
     /// After a shell rebuild: the pairs with the neighbours disk i did not
-    /// have before (marked with another epoch) can only come earlier than the
-    /// pair event it has; its trajectory did not change.
-    fn predict_new_pairs(&mut self, i: usize, epoch: u32) {
+    /// have before (not in `old`) can only come earlier than the pair event
+    /// it has; its trajectory did not change.
+    fn predict_new_pairs(&mut self, i: usize, old: &[u32]) {
         let d = *self.disk(i);
         let now = self.state.now;
         let mut best_at = self.state.disks.events[i].pair;
         let (mut best, mut partner_count) = (d.partner, d.partner_count);
         for &j in self.neighbors.of(i) {
-            if self.marks[j as usize] == epoch {
+            if old.contains(&j) {
                 continue;
             }
             let (t, hit) = self.pair_time(&d, i, j as usize);

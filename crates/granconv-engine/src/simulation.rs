@@ -92,9 +92,8 @@ pub struct Simulation<K: ParticleKind = Monodisperse> {
     pub(crate) calendar: Calendar,
     pub(crate) grid: ShellGrid,
     pub(crate) neighbors: NeighborTable,
-    /// Scratch marks for telling old neighbours from new ones at a rebuild.
-    pub(crate) marks: Vec<u32>,
-    pub(crate) mark_epoch: u32,
+    /// Scratch copy of a disk's old neighbours at a shell rebuild.
+    pub(crate) old_neighbors: Vec<u32>,
     // constants derived from params for the hot path
     pub(crate) half_g: f64,
     pub(crate) periodic: bool,
@@ -223,10 +222,9 @@ impl<K: ParticleKind> Simulation<K> {
             periodic,
             moving_wall: params.bottom.reach() > 0.0 || params.top.reach() > 0.0,
             calendar: Calendar::new(n),
-            grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
+            grid: ShellGrid::new(params.width, params.height, cell, periodic),
             neighbors: NeighborTable::new(n, 16),
-            marks: vec![0; n],
-            mark_epoch: 0,
+            old_neighbors: Vec::with_capacity(64),
             state,
             params,
         }
@@ -425,8 +423,8 @@ impl<K: ParticleKind> Simulation<K> {
         let mut best = f64::INFINITY;
         let states: Vec<DiskState> = (0..self.n()).map(|i| self.state_at(i, self.state.now)).collect();
         for i in 0..self.n() {
-            self.grid.for_each_around(self.shell_cell(self.shell_centre(i)), |m| {
-                let k = m.id as usize;
+            self.grid.for_each_around(self.shell_cell(self.shell_centre(i)), |k| {
+                let k = k as usize;
                 if k > i {
                     let mut dx = states[i].x - states[k].x;
                     if self.periodic {
@@ -449,6 +447,22 @@ impl<K: ParticleKind> Simulation<K> {
     /// Mean length of the neighbour lists (a cost indicator for benchmarks).
     pub fn mean_neighbors(&self) -> f64 {
         (0..self.n()).map(|i| self.neighbors.of(i).len()).sum::<usize>() as f64 / self.n() as f64
+    }
+
+    /// Bytes held by each part of the engine (allocated capacities): the
+    /// ground state's per-disk arrays, the neighbour lists, the grid, the
+    /// calendar.
+    pub fn memory(&self) -> [(&'static str, usize); 4] {
+        let set = &self.state.disks;
+        let state = set.disks.capacity() * std::mem::size_of::<Disk>()
+            + set.events.capacity() * std::mem::size_of::<EventCache>()
+            + (set.last_collision.capacity() + set.spins.capacity()) * 8;
+        [
+            ("disks", state),
+            ("neighbours", self.neighbors.bytes()),
+            ("grid", self.grid.bytes()),
+            ("calendar", self.calendar.bytes()),
+        ]
     }
 
     /// Advance until `stop`, calling the observer at every sampling time.

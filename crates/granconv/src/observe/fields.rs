@@ -465,13 +465,15 @@ impl<K: ParticleKind> Observer<K> for FieldSampler {
             return;
         }
         let mut kinetic = 0.0;
+        let (width, height) = self.box_size();
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             kinetic += s.vx * s.vx + s.vy * s.vy;
-            let cell = self.main.cell_of(s.x, s.y);
+            let (fx, fy) = (s.x / width, s.y / height);
+            let cell = self.main.cell_of_fraction(fx, fy);
             self.window_main.add(cell, s.vx, s.vy);
-            self.window_circ.add(self.circ.cell_of(s.x, s.y), s.vx, s.vy);
-            self.window_corr.add(self.corr.cell_of(s.x, s.y), s.vx, s.vy);
+            self.window_circ.add(self.circ.cell_of_fraction(fx, fy), s.vx, s.vy);
+            self.window_corr.add(self.corr.cell_of_fraction(fx, fy), s.vx, s.vy);
             if self.periodic_x {
                 self.rolls.add(cell % self.main.nx, s.vy);
             }
@@ -486,19 +488,30 @@ impl<K: ParticleKind> Observer<K> for FieldSampler {
 }
 
 impl FieldSampler {
+    /// The box's width and height, which every grid of the sampler spans
+    /// (so a disk's fractions of them serve all three grids).
+    #[inline]
+    fn box_size(&self) -> (f64, f64) {
+        let g = &self.main;
+        debug_assert!([self.circ, self.corr].iter().all(|o| o.width == g.width && o.height == g.height));
+        (g.width, g.height)
+    }
+
     /// A sample of a mixture: mass-weighted sums, and Σ m v² / 2N.
     fn sample_weighted<K: ParticleKind>(&mut self, sim: &Simulation<K>, time: f64) {
         let kind = sim.kind();
         let mut kinetic = 0.0;
+        let (width, height) = self.box_size();
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             let (m, r) = (kind.mass(i), kind.radius(i));
             let d2 = 4.0 * r * r;
             kinetic += m * (s.vx * s.vx + s.vy * s.vy);
-            let cell = self.main.cell_of(s.x, s.y);
+            let (fx, fy) = (s.x / width, s.y / height);
+            let cell = self.main.cell_of_fraction(fx, fy);
             self.window_main.add_weighted(cell, m, d2, s.vx, s.vy);
-            self.window_circ.add_weighted(self.circ.cell_of(s.x, s.y), m, d2, s.vx, s.vy);
-            self.window_corr.add_weighted(self.corr.cell_of(s.x, s.y), m, d2, s.vx, s.vy);
+            self.window_circ.add_weighted(self.circ.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
+            self.window_corr.add_weighted(self.corr.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
             if self.periodic_x {
                 self.rolls.add(cell % self.main.nx, m * s.vy);
             }

@@ -24,8 +24,16 @@ impl Grid {
     }
     #[inline]
     pub fn cell_of(&self, x: f64, y: f64) -> usize {
-        let i = ((x / self.width * self.nx as f64) as usize).min(self.nx - 1);
-        let j = ((y / self.height * self.ny as f64) as usize).min(self.ny - 1);
+        self.cell_of_fraction(x / self.width, y / self.height)
+    }
+    /// The cell of the point at fractions (fx, fy) of the box's width and
+    /// height: grids over the same box share the two divisions
+    /// (`cell_of(x, y)` is `cell_of_fraction(x / width, y / height)`, bit
+    /// for bit).
+    #[inline(always)]
+    pub fn cell_of_fraction(&self, fx: f64, fy: f64) -> usize {
+        let i = ((fx * self.nx as f64) as usize).min(self.nx - 1);
+        let j = ((fy * self.ny as f64) as usize).min(self.ny - 1);
         j * self.nx + i
     }
     /// Cell centres along x and along y.
