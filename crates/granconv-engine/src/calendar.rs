@@ -112,6 +112,15 @@ impl Calendar {
         }
     }
 
+    /// Every particle's event time anew (`time(i)`), and the queue rebuilt
+    /// from them, reusing what the calendar has allocated.
+    pub fn reset(&mut self, time: impl Fn(usize) -> f64) {
+        for (i, t) in self.times.iter_mut().enumerate() {
+            *t = time(i);
+        }
+        self.rebuild();
+    }
+
     /// Links an entry at the head of a list.
     #[inline(always)]
     fn link(&mut self, head: u32, e: Entry) -> u32 {

@@ -174,18 +174,16 @@ impl NeighborTable {
     }
 
     /// Renames every disk: row `new` is old row `order[new]`, its entries
-    /// renamed by `new_index`.
+    /// renamed by `new_index`; in place.
     pub fn renumber(&mut self, order: &[u32], new_index: &[u32]) {
-        let mut items = vec![0; self.items.len()];
-        for (new, &old) in order.iter().enumerate() {
-            let row = &mut items[new * self.stride..(new + 1) * self.stride];
-            let list = self.of(old as usize);
-            row[0] = list.len() as u32;
-            for (slot, &j) in row[1..].iter_mut().zip(list) {
-                *slot = new_index[j as usize];
+        let mut done = vec![0u64; order.len().div_ceil(64)];
+        crate::state::permute_rows_in_place(&mut self.items, self.stride, order, &mut done);
+        for row in self.items.chunks_exact_mut(self.stride) {
+            let len = row[0] as usize;
+            for j in &mut row[1..1 + len] {
+                *j = new_index[*j as usize];
             }
         }
-        self.items = items;
     }
 
     #[inline(always)]

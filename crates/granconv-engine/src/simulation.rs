@@ -739,11 +739,8 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// A fresh calendar holding every disk's earliest candidate event.
     pub(crate) fn schedule_all(&mut self) {
-        self.calendar = Calendar::new(self.n());
-        for i in 0..self.n() {
-            self.calendar.set(i, self.state.disks.events[i].earliest());
-        }
-        self.calendar.rebuild();
+        let events = &self.state.disks.events;
+        self.calendar.reset(|i| events[i].earliest());
     }
 
     /// The next wall hit: bottom and top by their kinds' roots, sides

@@ -39,27 +39,83 @@ impl<K: ParticleKind> DiskSet<K> {
 
     /// Reorders every per-disk array: new disk k is old disk `order[k]`, and
     /// pending partners are renamed to the new indices. `new_index` is the
-    /// inverse of `order`.
+    /// inverse of `order`. In place (by the permutation's cycles), so
+    /// renumbering a million disks allocates no second copy of them.
     pub(crate) fn permute(&mut self, order: &[u32], new_index: &[u32]) {
         let n = self.disks.len();
-        self.disks = order
-            .iter()
-            .map(|&old| {
-                let mut d = self.disks[old as usize];
-                if (d.partner as usize) < n {
-                    d.partner = new_index[d.partner as usize];
-                }
-                d
-            })
-            .collect();
-        self.events = order.iter().map(|&old| self.events[old as usize]).collect();
+        let mut done = vec![0u64; n.div_ceil(64)];
+        permute_in_place(&mut self.disks, order, &mut done);
+        for d in &mut self.disks {
+            if (d.partner as usize) < n {
+                d.partner = new_index[d.partner as usize];
+            }
+        }
+        permute_in_place(&mut self.events, order, &mut done);
         if !self.last_collision.is_empty() {
-            self.last_collision = order.iter().map(|&old| self.last_collision[old as usize]).collect();
+            permute_in_place(&mut self.last_collision, order, &mut done);
         }
         if !self.spins.is_empty() {
-            self.spins = order.iter().map(|&old| self.spins[old as usize]).collect();
+            permute_in_place(&mut self.spins, order, &mut done);
         }
         self.kind.permute(order);
+    }
+}
+
+/// Reorders `v` in place so that new `v[k]` is old `v[order[k]]`, following
+/// the permutation's cycles; `done` is scratch of N bits (cleared here).
+pub(crate) fn permute_in_place<T: Copy>(v: &mut [T], order: &[u32], done: &mut [u64]) {
+    permute_rows_in_place(v, 1, order, done);
+}
+
+/// The same for rows of `stride` elements: new row k is old row `order[k]`.
+pub(crate) fn permute_rows_in_place<T: Copy>(v: &mut [T], stride: usize, order: &[u32], done: &mut [u64]) {
+    done.iter_mut().for_each(|w| *w = 0);
+    let mut tmp: Vec<T> = Vec::with_capacity(stride);
+    for start in 0..order.len() {
+        if done[start / 64] >> (start % 64) & 1 == 1 {
+            continue;
+        }
+        tmp.clear();
+        tmp.extend_from_slice(&v[start * stride..(start + 1) * stride]);
+        let mut k = start;
+        loop {
+            done[k / 64] |= 1 << (k % 64);
+            let src = order[k] as usize;
+            if src == start {
+                v[k * stride..(k + 1) * stride].copy_from_slice(&tmp);
+                break;
+            }
+            v.copy_within(src * stride..(src + 1) * stride, k * stride);
+            k = src;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permuting_in_place_matches_a_copy() {
+        let mut state = 99u64;
+        for n in [1usize, 2, 7, 64, 65, 300] {
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            for k in (1..n).rev() {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                order.swap(k, (state >> 33) as usize % (k + 1));
+            }
+            let old: Vec<u32> = (0..2 * n as u32).map(|x| x * 3 + 1).collect();
+            let mut rows = old.clone();
+            let mut done = vec![0; n.div_ceil(64)];
+            permute_rows_in_place(&mut rows, 2, &order, &mut done);
+            for k in 0..n {
+                let o = order[k] as usize;
+                assert_eq!(&rows[2 * k..2 * k + 2], &old[2 * o..2 * o + 2], "n = {n}, row {k}");
+            }
+            let mut single: Vec<u32> = (0..n as u32).collect();
+            permute_in_place(&mut single, &order, &mut done);
+            assert_eq!(single, order);
+        }
     }
 }
 
