@@ -333,3 +333,28 @@ fn a_run_starts_from_a_snapshot_frame_and_refuses_bad_initial_files() {
         assert!(!out.exists(), "nothing left behind");
     }
 }
+
+#[test]
+fn bench_against_another_binary_prints_medians_ratio_and_memory() {
+    // the binary against itself: two processes a run, the ratio near 1
+    let me = env!("CARGO_BIN_EXE_granconv");
+    let r = granconv(&["bench", "--against", me, "--n", "300", "--warmup", "2", "--measure", "5", "--runs", "1"]);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    let out = String::from_utf8(r.stdout).unwrap();
+    let mut lines = out.lines();
+    let header: Vec<&str> = lines.next().unwrap().split_whitespace().collect();
+    assert_eq!(header, ["N", "runs", "this_coll/s", "other_coll/s", "ratio", "this_bytes/N", "other_bytes/N"]);
+    let row: Vec<f64> = lines.next().unwrap().split_whitespace().map(|v| v.parse().unwrap()).collect();
+    assert_eq!((row[0], row[1]), (300.0, 1.0));
+    assert!(row[2] > 0.0 && row[3] > 0.0);
+    assert!((row[4] - row[2] / row[3]).abs() < 2e-3 * row[4], "the ratio is this over other: {row:?}");
+    // peak memory of each child: more than a bare process, less than 1 GB
+    assert!(row[5] * 300.0 > 1e6 && row[5] * 300.0 < 1e9, "{row:?}");
+    // the per-run rates go to stderr
+    assert!(String::from_utf8_lossy(&r.stderr).contains("N = 300, run 1: this"));
+    // a missing binary is bad input, named
+    let r = granconv(&["bench", "--against", "/nonexistent/granconv", "--n", "300"]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("--against") && err.contains("/nonexistent/granconv"), "{err}");
+}

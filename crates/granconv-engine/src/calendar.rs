@@ -30,12 +30,19 @@ const EVENTS_PER_BUCKET: f64 = 8.0;
 /// Horizon of the ring, in mean times to a particle's next event.
 const HORIZON: f64 = 6.0;
 
-/// A bucket's entry in the shared pool: singly linked, `next` an index
-/// into the pool or `NIL`.
+/// Entries a chunk holds.
+const CHUNK: usize = 4;
+
+/// A run of up to `CHUNK` entries of one bucket, in one cache line; a
+/// bucket is a linked list of chunks (`next` an index into the pool or
+/// `NIL`), the newest first, so serving a bucket reads a line per four
+/// entries instead of chasing a pointer per entry.
 #[derive(Clone, Copy, Debug)]
-struct Node {
-    time_bits: u64,
-    particle: u32,
+#[repr(C, align(64))]
+struct Chunk {
+    time_bits: [u64; CHUNK],
+    particle: [u32; CHUNK],
+    len: u32,
     next: u32,
 }
 
@@ -46,14 +53,14 @@ pub struct Calendar {
     times: Vec<f64>,
     width: f64,
     inv_width: f64,
-    /// Head of each bucket's list in `pool` (a power of two of them).
+    /// Head of each bucket's list of chunks in `pool` (a power of two of them).
     heads: Vec<u32>,
     /// Head of the list of entries beyond the ring's horizon.
     overflow: u32,
-    /// Every bucket's entries, linked; freed nodes are kept in a free list
-    /// and reused, so the pool holds about as many nodes as there are
-    /// entries (live and stale) at once: ~1.3 per particle, 16 bytes each.
-    pool: Vec<Node>,
+    /// Every bucket's chunks; freed chunks are kept in a free list and
+    /// reused, so the pool holds about as many chunks as there are
+    /// non-empty buckets (about one a particle, 64 bytes each).
+    pool: Vec<Chunk>,
     free: u32,
     /// First bucket index the ring holds, and the bucket being served.
     base: u64,
@@ -83,7 +90,7 @@ impl Calendar {
     pub fn bytes(&self) -> usize {
         self.times.capacity() * 8
             + self.heads.capacity() * 4
-            + self.pool.capacity() * std::mem::size_of::<Node>()
+            + self.pool.capacity() * std::mem::size_of::<Chunk>()
             + self.heap.capacity() * std::mem::size_of::<Entry>()
     }
 
@@ -121,17 +128,29 @@ impl Calendar {
         self.rebuild();
     }
 
-    /// Links an entry at the head of a list.
+    /// Adds an entry to the list that starts at `head`; returns the new head.
     #[inline(always)]
     fn link(&mut self, head: u32, e: Entry) -> u32 {
-        let node = Node { time_bits: e.time_bits, particle: e.particle, next: head };
+        if head != NIL {
+            let c = &mut self.pool[head as usize];
+            let k = c.len as usize;
+            if k < CHUNK {
+                c.time_bits[k] = e.time_bits;
+                c.particle[k] = e.particle;
+                c.len += 1;
+                return head;
+            }
+        }
+        let mut chunk = Chunk { time_bits: [0; CHUNK], particle: [0; CHUNK], len: 1, next: head };
+        chunk.time_bits[0] = e.time_bits;
+        chunk.particle[0] = e.particle;
         if self.free != NIL {
             let k = self.free;
             self.free = self.pool[k as usize].next;
-            self.pool[k as usize] = node;
+            self.pool[k as usize] = chunk;
             k
         } else {
-            self.pool.push(node);
+            self.pool.push(chunk);
             (self.pool.len() - 1) as u32
         }
     }
@@ -149,17 +168,19 @@ impl Calendar {
         }
     }
 
-    /// Unlinks a whole list, returning its entries to the free list one by
-    /// one as `f` gets them.
+    /// Unlinks a whole list, handing each entry to `f` and each chunk back
+    /// to the free list.
     #[inline]
     fn drain_list(&mut self, head: u32, mut f: impl FnMut(&mut Self, Entry)) {
         let mut k = head;
         while k != NIL {
-            let node = self.pool[k as usize];
+            let c = self.pool[k as usize];
             self.pool[k as usize].next = self.free;
             self.free = k;
-            f(self, Entry { time_bits: node.time_bits, particle: node.particle });
-            k = node.next;
+            for m in 0..c.len as usize {
+                f(self, Entry { time_bits: c.time_bits[m], particle: c.particle[m] });
+            }
+            k = c.next;
         }
     }
 

@@ -32,12 +32,16 @@ pub struct ShellGrid {
     slots: usize,
     /// Per cell: [count, index, index, …], `slots + 1` entries.
     cells: Vec<u32>,
+    /// Each disk's shell centre as the grid was told (a copy of the disk
+    /// record's): a scan reads 8 bytes a candidate from here, neighbours in
+    /// space being near in index, instead of a cache line of its record.
+    centres: Vec<[f32; 2]>,
 }
 
 impl ShellGrid {
     /// A grid over [0, width) × [0, height) whose cells are at least
     /// `min_side` on each side.
-    pub fn new(width: f64, height: f64, min_side: f64, periodic_x: bool) -> Self {
+    pub fn new(n: usize, width: f64, height: f64, min_side: f64, periodic_x: bool) -> Self {
         let nx = ((width / min_side).floor() as usize).max(1);
         let ny = ((height / min_side).floor() as usize).max(1);
         let slots = 7;
@@ -49,6 +53,7 @@ impl ShellGrid {
             periodic_x,
             slots,
             cells: vec![0; nx * ny * (slots + 1)],
+            centres: vec![[0.0; 2]; n],
         }
     }
 
@@ -71,9 +76,10 @@ impl ShellGrid {
         self.cells.iter_mut().step_by(stride).for_each(|c| *c = 0);
     }
 
-    /// Puts disk i into a cell.
+    /// Puts disk i, whose shell centre is `centre`, into a cell.
     #[inline]
-    pub fn insert(&mut self, i: usize, cell: usize) {
+    pub fn insert(&mut self, i: usize, cell: usize, centre: [f32; 2]) {
+        self.centres[i] = centre;
         let stride = self.slots + 1;
         if self.cells[cell * stride] as usize == self.slots {
             self.grow();
@@ -114,9 +120,9 @@ impl ShellGrid {
     }
 
     /// Calls `f` with every disk in the (distinct) cells of the 3 × 3 block
-    /// around `cell`, x wrapping when periodic.
+    /// around `cell`, x wrapping when periodic, and its shell centre.
     #[inline]
-    pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(u32)) {
+    pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(u32, [f32; 2])) {
         let (nx, ny) = (self.nx, self.ny);
         let (cx, cy) = (cell % nx, cell / nx);
         let stride = self.slots + 1;
@@ -141,7 +147,7 @@ impl ShellGrid {
                 let base = (y * nx + x) * stride;
                 let count = self.cells[base] as usize;
                 for &k in &self.cells[base + 1..base + 1 + count] {
-                    f(k);
+                    f(k, self.centres[k as usize]);
                 }
             }
         }
@@ -149,7 +155,7 @@ impl ShellGrid {
 
     /// Bytes the grid holds.
     pub fn bytes(&self) -> usize {
-        self.cells.len() * 4
+        self.cells.len() * 4 + self.centres.len() * 8
     }
 }
 
@@ -287,45 +293,48 @@ mod tests {
 
     #[test]
     fn grid_finds_neighbours_across_the_periodic_seam() {
-        let mut g = ShellGrid::new(10.0, 10.0, 2.0, true);
+        let mut g = ShellGrid::new(4, 10.0, 10.0, 2.0, true);
         let xs = [(0, 0.5), (1, 9.5), (2, 5.0), (3, 0.7)];
         for (i, x) in xs {
-            g.insert(i, g.cell_at(x, 5.0));
+            g.insert(i, g.cell_at(x, 5.0), [x as f32, 5.0]);
         }
         let mut seen = vec![];
-        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
+        g.for_each_around(g.cell_at(0.5, 5.0), |k, _| seen.push(k));
         seen.sort();
         assert_eq!(seen, vec![0, 1, 3]);
         assert!(g.remove(0, g.cell_at(0.5, 5.0)));
         assert!(!g.remove(0, g.cell_at(0.5, 5.0)), "a disk is removed once");
         seen.clear();
-        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
+        g.for_each_around(g.cell_at(0.5, 5.0), |k, _| seen.push(k));
         seen.sort();
         assert_eq!(seen, vec![1, 3]);
         assert!(g.remove(3, g.cell_at(0.7, 5.0)));
         assert!(g.remove(1, g.cell_at(9.5, 5.0)));
         seen.clear();
-        g.for_each_around(g.cell_at(0.5, 5.0), |k| seen.push(k));
+        g.for_each_around(g.cell_at(0.5, 5.0), |k, _| seen.push(k));
         assert!(seen.is_empty());
     }
 
     #[test]
     fn a_full_cell_grows_the_grid_and_keeps_every_disk() {
-        let mut g = ShellGrid::new(10.0, 10.0, 2.0, false);
+        let mut g = ShellGrid::new(100, 10.0, 10.0, 2.0, false);
         let cell = g.cell_at(5.0, 5.0);
         for i in 0..40 {
-            g.insert(i, cell);
+            g.insert(i, cell, [5.0, i as f32 * 0.01 + 5.0]);
         }
-        g.insert(99, g.cell_at(0.1, 0.1));
+        g.insert(99, g.cell_at(0.1, 0.1), [0.1, 0.1]);
         let mut seen = vec![];
-        g.for_each_around(cell, |k| seen.push(k));
+        g.for_each_around(cell, |k, c| {
+            assert_eq!(c, [5.0, k as f32 * 0.01 + 5.0], "each disk's centre comes with it");
+            seen.push(k)
+        });
         seen.sort();
         assert_eq!(seen, (0..40).collect::<Vec<u32>>());
         // a narrow periodic grid lists each column once
-        let mut narrow = ShellGrid::new(3.0, 10.0, 2.0, true);
-        narrow.insert(7, narrow.cell_at(0.5, 5.0));
+        let mut narrow = ShellGrid::new(8, 3.0, 10.0, 2.0, true);
+        narrow.insert(7, narrow.cell_at(0.5, 5.0), [0.5, 5.0]);
         let mut seen = vec![];
-        narrow.for_each_around(narrow.cell_at(0.5, 5.0), |k| seen.push(k));
+        narrow.for_each_around(narrow.cell_at(0.5, 5.0), |k, _| seen.push(k));
         assert_eq!(seen, vec![7]);
     }
 }

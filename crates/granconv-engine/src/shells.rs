@@ -57,7 +57,7 @@ impl<K: ParticleKind> Simulation<K> {
         self.disk_mut(i).shell = c32;
         let c = self.shell_centre(i);
         let cell = self.shell_cell(c);
-        self.grid.insert(i, cell);
+        self.grid.insert(i, cell, c32);
         if !self.params.pair_collisions {
             self.predict_shell(i);
             self.repredict_cut_wall_search(i);
@@ -91,14 +91,12 @@ impl<K: ParticleKind> Simulation<K> {
         let w = self.params.width;
         let periodic = self.periodic;
         let kind = &self.state.disks.kind;
-        let disks = &self.state.disks.disks;
         let neighbors = &mut self.neighbors;
-        self.grid.for_each_around(cell, |k| {
+        self.grid.for_each_around(cell, |k, m| {
             let k = k as usize;
             if k == i {
                 return;
             }
-            let m = disks[k].shell;
             let mut dx = (c[0] - m[0] as f64).abs();
             if periodic {
                 dx = dx.rem_euclid(w);
@@ -119,7 +117,7 @@ impl<K: ParticleKind> Simulation<K> {
     pub(crate) fn insert_shell(&mut self, i: usize) {
         let c = self.shell_centre(i);
         let cell = self.shell_cell(c);
-        self.grid.insert(i, cell);
+        self.grid.insert(i, cell, self.disk(i).shell);
         if self.params.pair_collisions {
             self.link_neighbors(i, cell, c);
         }
@@ -158,7 +156,7 @@ impl<K: ParticleKind> Simulation<K> {
         self.grid.clear();
         for i in 0..n {
             let cell = self.shell_cell(self.shell_centre(i));
-            self.grid.insert(i, cell);
+            self.grid.insert(i, cell, self.disk(i).shell);
         }
         self.schedule_all();
     }

@@ -222,7 +222,7 @@ impl<K: ParticleKind> Simulation<K> {
             periodic,
             moving_wall: params.bottom.reach() > 0.0 || params.top.reach() > 0.0,
             calendar: Calendar::new(n),
-            grid: ShellGrid::new(params.width, params.height, cell, periodic),
+            grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
             neighbors: NeighborTable::new(n, 16),
             old_neighbors: Vec::with_capacity(64),
             state,
@@ -423,7 +423,7 @@ impl<K: ParticleKind> Simulation<K> {
         let mut best = f64::INFINITY;
         let states: Vec<DiskState> = (0..self.n()).map(|i| self.state_at(i, self.state.now)).collect();
         for i in 0..self.n() {
-            self.grid.for_each_around(self.shell_cell(self.shell_centre(i)), |k| {
+            self.grid.for_each_around(self.shell_cell(self.shell_centre(i)), |k, _| {
                 let k = k as usize;
                 if k > i {
                     let mut dx = states[i].x - states[k].x;
