@@ -4,16 +4,19 @@
 //! aborting half-way and leaving a folder behind.
 //!
 //! The estimate is measured, not derived: the maximum resident size of
-//! `granconv run` grows by 717 bytes per disk (N = 10⁵: 75 MB, N = 4 × 10⁵:
-//! 280 MB, `/usr/bin/time -f %M`), on top of about 7 MB. It is rounded up
-//! to 800 bytes per disk and 32 MB, plus the per-window fields kept for the
-//! outputs.
+//! `granconv run` grows by 558 bytes per disk (N = 10⁵: 64 MB, N = 4 × 10⁵:
+//! 228 MB, `/usr/bin/time -f %M granconv run --set system.n=N --set
+//! run.cycles=1 --set run.warmup_cycles=0 --set run.cycle=2 --no-plots`),
+//! on top of about 7 MB; the engine itself holds about 270 bytes a disk,
+//! the rest is the checkpoint's copy of the state and its encoding. It is
+//! rounded up to 600 bytes per disk and 32 MB, plus the per-window fields
+//! kept for the outputs.
 
 use crate::error::Error;
 use crate::io::config::Config;
 
-/// Bytes per disk (measured 717, rounded up).
-pub const BYTES_PER_DISK: u64 = 800;
+/// Bytes per disk (measured 558, rounded up).
+pub const BYTES_PER_DISK: u64 = 600;
 /// Bytes that do not grow with N (measured about 7 MB, rounded up).
 pub const FIXED_BYTES: u64 = 32 << 20;
 
@@ -95,8 +98,8 @@ mod tests {
         let c = |n: i64| Config::from_toml("", "t", &[format!("system.n={n}")]).unwrap();
         let (a, b) = (estimate(&c(100_000)), estimate(&c(400_000)));
         assert_eq!(b - a, 300_000 * BYTES_PER_DISK);
-        // above the measured resident sizes (75 MB and 280 MB)
-        assert!(a > 75 << 20 && b > 280 << 20, "{a} {b}");
+        // above the measured resident sizes (64 MB and 228 MB)
+        assert!(a > 64 << 20 && b > 228 << 20, "{a} {b}");
         assert!(available().is_some(), "/proc/meminfo is readable on Linux");
         assert!(check(&c(2300)).is_ok());
     }

@@ -44,3 +44,32 @@ impl Grid {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cell_of_a_point_is_the_one_of_its_own_divisions() {
+        let g = Grid { nx: 20, ny: 10, width: 100.17, height: 50.3 };
+        let naive = |x: f64, y: f64| {
+            let i = ((x / g.width * g.nx as f64) as usize).min(g.nx - 1);
+            let j = ((y / g.height * g.ny as f64) as usize).min(g.ny - 1);
+            j * g.nx + i
+        };
+        let xs =
+            [-1e300, -3.0, -0.2, -0.0, 0.0, 1e-300, 5.0, 5.0085, 99.9, 100.17, 150.0, 1e300, f64::NAN, f64::INFINITY];
+        for &x in &xs {
+            for &y in &xs {
+                assert_eq!(g.cell_of(x, y), naive(x, y), "({x}, {y})");
+            }
+        }
+        let mut state = 3u64;
+        for _ in 0..100_000 {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let x = (state >> 11) as f64 / (1u64 << 53) as f64 * 120.0 - 10.0;
+            let y = (state >> 7 & 0xFFFF) as f64 / 65536.0 * 60.0 - 5.0;
+            assert_eq!(g.cell_of(x, y), naive(x, y), "({x}, {y})");
+        }
+    }
+}
