@@ -137,9 +137,10 @@ fn child_bench(binary: &std::path::Path, args: &BenchArgs, n: usize, warmup: f64
     let (mut out, mut err) = (String::new(), String::new());
     // the child writes a few lines: read stdout to the end, then stderr
     use std::io::Read;
-    let read = |r: Option<&mut dyn Read>, s: &mut String| r.map(|r| r.read_to_string(s)).transpose();
-    read(child.stdout.as_mut().map(|r| r as &mut dyn Read), &mut out)
-        .and_then(|_| read(child.stderr.as_mut().map(|r| r as &mut dyn Read), &mut err))
+    let (stdout, stderr) = (child.stdout.as_mut().expect("piped"), child.stderr.as_mut().expect("piped"));
+    stdout
+        .read_to_string(&mut out)
+        .and_then(|_| stderr.read_to_string(&mut err))
         .map_err(|e| CliError::Failure(format!("{name}: {e}")))?;
     let (status, max_rss) = reap(child.id() as libc::pid_t).map_err(|e| CliError::Failure(format!("{name}: {e}")))?;
     if !status.success() {
