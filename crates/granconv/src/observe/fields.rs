@@ -56,6 +56,23 @@ impl CellSums {
         self.sxx[c] += vx * vx;
         self.syy[c] += vy * vy;
     }
+    /// The sums a mean velocity needs (count and Σ v), for the grids whose
+    /// v² sums are never read (circulation and correlation).
+    #[inline]
+    fn add_velocity(&mut self, c: usize, vx: f64, vy: f64) {
+        self.count[c] += 1.0;
+        self.sx[c] += vx;
+        self.sy[c] += vy;
+    }
+    /// The sums a mean velocity and a density need, weighted by mass.
+    #[inline]
+    fn add_velocity_weighted(&mut self, c: usize, m: f64, d2: f64, vx: f64, vy: f64) {
+        self.count[c] += 1.0;
+        self.mass[c] += m;
+        self.d2[c] += d2;
+        self.sx[c] += m * vx;
+        self.sy[c] += m * vy;
+    }
     /// A disk of mass m and diameter² d2 (a weighted sum).
     #[inline]
     fn add_weighted(&mut self, c: usize, m: f64, d2: f64, vx: f64, vy: f64) {
@@ -340,7 +357,8 @@ impl FieldSampler {
 
         let (cux, cuy) = self.window_circ.velocity();
         let phi = circulation(&cux, &cuy, self.circ.nx, self.circ.ny, self.circ.dx(), self.circ.dy());
-        let (rux, ruy) = self.window_corr.velocity();
+        let corr = if self.corr_is_circ() { &self.window_circ } else { &self.window_corr };
+        let (rux, ruy) = corr.velocity();
         let c_tot = correlation(&rux, &ruy, self.corr.nx, self.corr.ny, self.periodic_x);
 
         let c = sim.counters();
@@ -466,14 +484,17 @@ impl<K: ParticleKind> Observer<K> for FieldSampler {
         }
         let mut kinetic = 0.0;
         let (width, height) = self.box_size();
+        let shared = self.corr_is_circ();
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             kinetic += s.vx * s.vx + s.vy * s.vy;
             let (fx, fy) = (s.x / width, s.y / height);
             let cell = self.main.cell_of_fraction(fx, fy);
             self.window_main.add(cell, s.vx, s.vy);
-            self.window_circ.add(self.circ.cell_of_fraction(fx, fy), s.vx, s.vy);
-            self.window_corr.add(self.corr.cell_of_fraction(fx, fy), s.vx, s.vy);
+            self.window_circ.add_velocity(self.circ.cell_of_fraction(fx, fy), s.vx, s.vy);
+            if !shared {
+                self.window_corr.add_velocity(self.corr.cell_of_fraction(fx, fy), s.vx, s.vy);
+            }
             if self.periodic_x {
                 self.rolls.add(cell % self.main.nx, s.vy);
             }
@@ -497,11 +518,20 @@ impl FieldSampler {
         (g.width, g.height)
     }
 
+    /// Whether the correlation grid is the circulation grid (the default,
+    /// 10 × 10): then its sums are the circulation grid's, bit for bit, and
+    /// are not summed twice.
+    #[inline]
+    fn corr_is_circ(&self) -> bool {
+        self.corr == self.circ
+    }
+
     /// A sample of a mixture: mass-weighted sums, and Σ m v² / 2N.
     fn sample_weighted<K: ParticleKind>(&mut self, sim: &Simulation<K>, time: f64) {
         let kind = sim.kind();
         let mut kinetic = 0.0;
         let (width, height) = self.box_size();
+        let shared = self.corr_is_circ();
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             let (m, r) = (kind.mass(i), kind.radius(i));
@@ -510,8 +540,10 @@ impl FieldSampler {
             let (fx, fy) = (s.x / width, s.y / height);
             let cell = self.main.cell_of_fraction(fx, fy);
             self.window_main.add_weighted(cell, m, d2, s.vx, s.vy);
-            self.window_circ.add_weighted(self.circ.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
-            self.window_corr.add_weighted(self.corr.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
+            self.window_circ.add_velocity_weighted(self.circ.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
+            if !shared {
+                self.window_corr.add_velocity_weighted(self.corr.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
+            }
             if self.periodic_x {
                 self.rolls.add(cell % self.main.nx, m * s.vy);
             }
@@ -522,5 +554,57 @@ impl FieldSampler {
         self.kinetic_sum += kinetic / (2 * sim.n()) as f64;
         self.window_samples += 1;
         self.samples += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::engine::boundary::{HorizontalWall, SideWalls};
+    use crate::engine::{Params, Stop};
+
+    /// Three samplers on one run: the default one (correlation grid = circulation
+    /// grid, summed once) and two whose grids differ (each summed on its own).
+    /// A shared grid must give the same Φ and C_tot, bit for bit, as the grid
+    /// summed alone, in both side-wall kinds.
+    #[test]
+    fn a_correlation_grid_shared_with_the_circulation_grid_gives_the_same_numbers() {
+        for sides in [SideWalls::Elastic, SideWalls::Periodic] {
+            let params = Params {
+                n: 400,
+                width: 40.0,
+                height: 40.0,
+                gravity: 0.05,
+                restitution: 0.97,
+                bottom: HorizontalWall::Thermal,
+                top: HorizontalWall::Elastic,
+                sides,
+                wall_temperature: 1.0,
+                pair_collisions: true,
+                shell: 0.6,
+                seed: 5,
+                tc: 0.0,
+            };
+            let mut sim = Simulation::new(params).unwrap();
+            sim.set_sample_interval(0.5);
+            let mut shared = FieldSampler::new(&sim, [8, 8], [10, 10], [10, 10], false);
+            let mut corr_alone = FieldSampler::new(&sim, [8, 8], [5, 5], [10, 10], false);
+            let mut circ_alone = FieldSampler::new(&sim, [8, 8], [10, 10], [4, 5], false);
+            assert!(shared.corr_is_circ() && !corr_alone.corr_is_circ() && !circ_alone.corr_is_circ());
+            for w in 1..=3u64 {
+                let mut all = (&mut shared, &mut corr_alone, &mut circ_alone);
+                sim.run(Stop::PairCollisions(w * 20_000), &mut all).unwrap();
+                all.end_window(&sim);
+            }
+            let (a, b, c) = (shared.finish(), corr_alone.finish(), circ_alone.finish());
+            assert!(a.samples > 100);
+            for ((wa, wb), wc) in a.windows.iter().zip(&b.windows).zip(&c.windows) {
+                assert!(wa.c_tot > 0.0 && wa.circulation != 0.0);
+                assert_eq!(wa.c_tot.to_bits(), wb.c_tot.to_bits(), "{sides:?}");
+                assert_eq!(wa.circulation.to_bits(), wc.circulation.to_bits(), "{sides:?}");
+            }
+            assert_eq!(a.circulation_field.ux, c.circulation_field.ux);
+            assert_eq!(a.fields.temperature, b.fields.temperature);
+        }
     }
 }
