@@ -20,12 +20,33 @@ use super::stats::block_mean_error;
 use crate::engine::{Counters, Observer, ParticleKind, Simulation};
 use serde::{Deserialize, Serialize};
 
+/// One cell's sums: the count, Σ v and Σ v² (Σ m v, Σ m v² for a
+/// mixture), side by side so that a sample's disk updates one run of 40
+/// bytes.
+#[derive(Clone, Copy, Debug, Default)]
+struct Sums {
+    count: f64,
+    sx: f64,
+    sy: f64,
+    sxx: f64,
+    syy: f64,
+}
+
 /// Per-cell sums over samples. One species of unit disks sums v and v²;
 /// a mixture (`weighted`) sums m v and m v², and the masses and d² of the
 /// disks (`mass`, `d2`; empty for unit disks, whose masses and d² are
-/// their counts).
+/// their counts). Saved (in checkpoints) as one array per sum.
 #[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(from = "CellSumsSaved", into = "CellSumsSaved")]
 struct CellSums {
+    cells: Vec<Sums>,
+    mass: Vec<f64>,
+    d2: Vec<f64>,
+}
+
+/// [`CellSums`] as saved: one array per sum.
+#[derive(Serialize, Deserialize)]
+struct CellSumsSaved {
     count: Vec<f64>,
     sx: Vec<f64>,
     sy: Vec<f64>,
@@ -35,87 +56,121 @@ struct CellSums {
     d2: Vec<f64>,
 }
 
+impl From<CellSums> for CellSumsSaved {
+    fn from(c: CellSums) -> Self {
+        let column = |f: fn(&Sums) -> f64| c.cells.iter().map(f).collect();
+        CellSumsSaved {
+            count: column(|s| s.count),
+            sx: column(|s| s.sx),
+            sy: column(|s| s.sy),
+            sxx: column(|s| s.sxx),
+            syy: column(|s| s.syy),
+            mass: c.mass,
+            d2: c.d2,
+        }
+    }
+}
+
+impl From<CellSumsSaved> for CellSums {
+    fn from(c: CellSumsSaved) -> Self {
+        let at = |v: &[f64], k: usize| v.get(k).copied().unwrap_or(0.0);
+        let cells = (0..c.count.len())
+            .map(|k| Sums {
+                count: c.count[k],
+                sx: at(&c.sx, k),
+                sy: at(&c.sy, k),
+                sxx: at(&c.sxx, k),
+                syy: at(&c.syy, k),
+            })
+            .collect();
+        CellSums { cells, mass: c.mass, d2: c.d2 }
+    }
+}
+
 impl CellSums {
     fn new(cells: usize, weighted: bool) -> Self {
         let extra = if weighted { cells } else { 0 };
-        CellSums {
-            count: vec![0.0; cells],
-            sx: vec![0.0; cells],
-            sy: vec![0.0; cells],
-            sxx: vec![0.0; cells],
-            syy: vec![0.0; cells],
-            mass: vec![0.0; extra],
-            d2: vec![0.0; extra],
-        }
+        CellSums { cells: vec![Sums::default(); cells], mass: vec![0.0; extra], d2: vec![0.0; extra] }
     }
-    #[inline]
+    #[inline(always)]
     fn add(&mut self, c: usize, vx: f64, vy: f64) {
-        self.count[c] += 1.0;
-        self.sx[c] += vx;
-        self.sy[c] += vy;
-        self.sxx[c] += vx * vx;
-        self.syy[c] += vy * vy;
+        let s = &mut self.cells[c];
+        s.count += 1.0;
+        s.sx += vx;
+        s.sy += vy;
+        s.sxx += vx * vx;
+        s.syy += vy * vy;
     }
     /// The sums a mean velocity needs (count and Σ v), for the grids whose
     /// v² sums are never read (circulation and correlation).
-    #[inline]
+    #[inline(always)]
     fn add_velocity(&mut self, c: usize, vx: f64, vy: f64) {
-        self.count[c] += 1.0;
-        self.sx[c] += vx;
-        self.sy[c] += vy;
+        let s = &mut self.cells[c];
+        s.count += 1.0;
+        s.sx += vx;
+        s.sy += vy;
     }
     /// The sums a mean velocity and a density need, weighted by mass.
     #[inline]
     fn add_velocity_weighted(&mut self, c: usize, m: f64, d2: f64, vx: f64, vy: f64) {
-        self.count[c] += 1.0;
         self.mass[c] += m;
         self.d2[c] += d2;
-        self.sx[c] += m * vx;
-        self.sy[c] += m * vy;
+        let s = &mut self.cells[c];
+        s.count += 1.0;
+        s.sx += m * vx;
+        s.sy += m * vy;
     }
     /// A disk of mass m and diameter² d2 (a weighted sum).
     #[inline]
     fn add_weighted(&mut self, c: usize, m: f64, d2: f64, vx: f64, vy: f64) {
-        self.count[c] += 1.0;
         self.mass[c] += m;
         self.d2[c] += d2;
-        self.sx[c] += m * vx;
-        self.sy[c] += m * vy;
-        self.sxx[c] += m * vx * vx;
-        self.syy[c] += m * vy * vy;
+        let s = &mut self.cells[c];
+        s.count += 1.0;
+        s.sx += m * vx;
+        s.sy += m * vy;
+        s.sxx += m * vx * vx;
+        s.syy += m * vy * vy;
     }
     fn clear(&mut self) {
-        for v in
-            [&mut self.count, &mut self.sx, &mut self.sy, &mut self.sxx, &mut self.syy, &mut self.mass, &mut self.d2]
-        {
-            v.iter_mut().for_each(|x| *x = 0.0);
-        }
+        self.cells.iter_mut().for_each(|s| *s = Sums::default());
+        self.mass.iter_mut().for_each(|x| *x = 0.0);
+        self.d2.iter_mut().for_each(|x| *x = 0.0);
     }
-    /// Σ m of each cell (the counts for unit disks).
-    fn masses(&self) -> &[f64] {
-        if self.mass.is_empty() { &self.count } else { &self.mass }
+    /// Number of disk samples in each cell.
+    fn counts(&self) -> Vec<f64> {
+        self.cells.iter().map(|s| s.count).collect()
+    }
+    /// Σ m of cell c (the count for unit disks).
+    fn mass_of(&self, c: usize) -> f64 {
+        if self.mass.is_empty() { self.cells[c].count } else { self.mass[c] }
     }
     /// Mean (mass-weighted) velocity of each cell (0 in an empty cell).
     fn velocity(&self) -> (Vec<f64>, Vec<f64>) {
-        let mean = |s: &[f64]| -> Vec<f64> {
-            s.iter().zip(self.masses()).map(|(s, &n)| if n > 0.0 { s / n } else { 0.0 }).collect()
+        let mean = |f: fn(&Sums) -> f64| -> Vec<f64> {
+            (0..self.cells.len())
+                .map(|c| {
+                    let n = self.mass_of(c);
+                    if n > 0.0 { f(&self.cells[c]) / n } else { 0.0 }
+                })
+                .collect()
         };
-        (mean(&self.sx), mean(&self.sy))
+        (mean(|s| s.sx), mean(|s| s.sy))
     }
     /// Σ m (v - u)² of each cell, per component, with u the cell's mean.
     fn thermal(&self) -> (Vec<f64>, Vec<f64>) {
         let (ux, uy) = self.velocity();
-        let m = self.masses();
-        let tx = (0..self.count.len()).map(|c| (self.sxx[c] - m[c] * ux[c] * ux[c]).max(0.0)).collect();
-        let ty = (0..self.count.len()).map(|c| (self.syy[c] - m[c] * uy[c] * uy[c]).max(0.0)).collect();
+        let n = self.cells.len();
+        let tx = (0..n).map(|c| (self.cells[c].sxx - self.mass_of(c) * ux[c] * ux[c]).max(0.0)).collect();
+        let ty = (0..n).map(|c| (self.cells[c].syy - self.mass_of(c) * uy[c] * uy[c]).max(0.0)).collect();
         (tx, ty)
     }
     /// Adds another's counts, masses, d² and momenta (not the v² sums).
     fn accumulate(&mut self, other: &CellSums) {
-        for k in 0..self.count.len() {
-            self.count[k] += other.count[k];
-            self.sx[k] += other.sx[k];
-            self.sy[k] += other.sy[k];
+        for (s, o) in self.cells.iter_mut().zip(&other.cells) {
+            s.count += o.count;
+            s.sx += o.sx;
+            s.sy += o.sy;
         }
         for k in 0..self.mass.len() {
             self.mass[k] += other.mass[k];
@@ -346,13 +401,13 @@ impl FieldSampler {
         let row_temperature = |j: usize| {
             let cells = j * nx..(j + 1) * nx;
             let heat: f64 = cells.clone().map(|c| tx[c] + ty[c]).sum();
-            let count: f64 = cells.map(|c| main.count[c]).sum();
+            let count: f64 = cells.map(|c| main.cells[c].count).sum();
             if count > 0.0 { heat / (2.0 * count) } else { f64::NAN }
         };
         let t_bottom = row_temperature(0);
         let t_top = row_temperature(self.main.ny - 1);
         let heat_total: f64 = tx.iter().zip(&ty).map(|(a, b)| a + b).sum();
-        let count_total: f64 = main.count.iter().sum();
+        let count_total: f64 = main.cells.iter().map(|s| s.count).sum();
         let temperature = if count_total > 0.0 { heat_total / (2.0 * count_total) } else { f64::NAN };
 
         let (cux, cuy) = self.window_circ.velocity();
@@ -382,7 +437,7 @@ impl FieldSampler {
             temperature,
             energy: sim.total_energy(),
         });
-        self.window_density.push(main.count.iter().map(|n| n / samples / cell_area).collect());
+        self.window_density.push(main.cells.iter().map(|s| s.count / samples / cell_area).collect());
         if let Some(sp) = self.species.as_mut() {
             sp.end_window(&ux, &uy);
         }
@@ -406,14 +461,15 @@ impl FieldSampler {
         let samples = self.samples.max(1) as f64;
         let area = grid.dx() * grid.dy();
         let (ux, uy) = sums.velocity();
+        let counts = sums.counts();
         let (tx, ty): (Vec<f64>, Vec<f64>) = match thermal {
             Some((tx, ty)) => (
-                tx.iter().zip(&sums.count).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect(),
-                ty.iter().zip(&sums.count).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect(),
+                tx.iter().zip(&counts).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect(),
+                ty.iter().zip(&counts).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect(),
             ),
             None => (vec![f64::NAN; grid.cells()], vec![f64::NAN; grid.cells()]),
         };
-        let mean_count: Vec<f64> = sums.count.iter().map(|n| n / samples).collect();
+        let mean_count: Vec<f64> = counts.iter().map(|n| n / samples).collect();
         // Σ d² / samples: the counts for unit disks
         let mean_d2: Vec<f64> =
             if sums.d2.is_empty() { mean_count.clone() } else { sums.d2.iter().map(|d| d / samples).collect() };
@@ -485,13 +541,22 @@ impl<K: ParticleKind> Observer<K> for FieldSampler {
         let mut kinetic = 0.0;
         let (width, height) = self.box_size();
         let shared = self.corr_is_circ();
+        // the circulation cell from the main grid's column and row when
+        // the grids nest by powers of two (the default 20 × 20 over 10 × 10)
+        let nested = self.main.shifts_to(&self.circ);
+        let (nx, circ_nx) = (self.main.nx, self.circ.nx);
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             kinetic += s.vx * s.vx + s.vy * s.vy;
             let (fx, fy) = (s.x / width, s.y / height);
-            let cell = self.main.cell_of_fraction(fx, fy);
+            let (column, row) = self.main.column_row_of_fraction(fx, fy);
+            let cell = row * nx + column;
             self.window_main.add(cell, s.vx, s.vy);
-            self.window_circ.add_velocity(self.circ.cell_of_fraction(fx, fy), s.vx, s.vy);
+            let circ_cell = match nested {
+                Some((sx, sy)) => (row >> sy) * circ_nx + (column >> sx),
+                None => self.circ.cell_of_fraction(fx, fy),
+            };
+            self.window_circ.add_velocity(circ_cell, s.vx, s.vy);
             if !shared {
                 self.window_corr.add_velocity(self.corr.cell_of_fraction(fx, fy), s.vx, s.vy);
             }
@@ -564,7 +629,8 @@ mod tests {
     use crate::engine::{Params, Stop};
 
     /// Three samplers on one run: the default one (correlation grid = circulation
-    /// grid, summed once) and two whose grids differ (each summed on its own).
+    /// grid, summed once, its cells from the nested main grid's) and two whose
+    /// grids differ (each summed on its own, cells from their own divisions).
     /// A shared grid must give the same Φ and C_tot, bit for bit, as the grid
     /// summed alone, in both side-wall kinds.
     #[test]
@@ -587,10 +653,15 @@ mod tests {
             };
             let mut sim = Simulation::new(params).unwrap();
             sim.set_sample_interval(0.5);
-            let mut shared = FieldSampler::new(&sim, [8, 8], [10, 10], [10, 10], false);
-            let mut corr_alone = FieldSampler::new(&sim, [8, 8], [5, 5], [10, 10], false);
+            // `shared` also finds its circulation cells from the main grid's
+            // (20 × 20 nests 10 × 10); `circ_alone` divides for them (8 × 8)
+            let mut shared = FieldSampler::new(&sim, [20, 20], [10, 10], [10, 10], false);
+            let mut corr_alone = FieldSampler::new(&sim, [20, 20], [5, 5], [10, 10], false);
             let mut circ_alone = FieldSampler::new(&sim, [8, 8], [10, 10], [4, 5], false);
             assert!(shared.corr_is_circ() && !corr_alone.corr_is_circ() && !circ_alone.corr_is_circ());
+            assert!(
+                shared.main.shifts_to(&shared.circ).is_some() && circ_alone.main.shifts_to(&circ_alone.circ).is_none()
+            );
             for w in 1..=3u64 {
                 let mut all = (&mut shared, &mut corr_alone, &mut circ_alone);
                 sim.run(Stop::PairCollisions(w * 20_000), &mut all).unwrap();
