@@ -236,6 +236,11 @@ impl<K: ParticleKind> Simulation<K> {
         self.state.clone()
     }
 
+    /// The ground state, borrowed (what a checkpoint encodes).
+    pub fn ground_state(&self) -> &EngineState<K> {
+        &self.state
+    }
+
     pub fn params(&self) -> &Params {
         &self.params
     }

@@ -4,19 +4,20 @@
 //! aborting half-way and leaving a folder behind.
 //!
 //! The estimate is measured, not derived: the maximum resident size of
-//! `granconv run` grows by 558 bytes per disk (N = 10⁵: 64 MB, N = 4 × 10⁵:
-//! 228 MB, `/usr/bin/time -f %M granconv run --set system.n=N --set
+//! `granconv run` grows by 369 bytes per disk (N = 10⁵: 44.7 MiB, N = 4 ×
+//! 10⁵: 152.8 MiB, `/usr/bin/time -f %M granconv run --set system.n=N --set
 //! run.cycles=1 --set run.warmup_cycles=0 --set run.cycle=2 --no-plots`),
-//! on top of about 7 MB; the engine itself holds about 270 bytes a disk,
-//! the rest is the checkpoint's copy of the state and its encoding. It is
-//! rounded up to 600 bytes per disk and 32 MB, plus the per-window fields
-//! kept for the outputs.
+//! on top of about 9 MB; the engine itself holds about 270 bytes a disk,
+//! the rest is the checkpoint's encoding of the state (written straight
+//! from the engine's, without a copy of the disks). It is rounded up to 400
+//! bytes per disk and 32 MB, plus the per-window fields kept for the
+//! outputs.
 
 use crate::error::Error;
 use crate::io::config::Config;
 
-/// Bytes per disk (measured 558, rounded up).
-pub const BYTES_PER_DISK: u64 = 600;
+/// Bytes per disk (measured 369, rounded up).
+pub const BYTES_PER_DISK: u64 = 400;
 /// Bytes that do not grow with N (measured about 7 MB, rounded up).
 pub const FIXED_BYTES: u64 = 32 << 20;
 
@@ -98,8 +99,8 @@ mod tests {
         let c = |n: i64| Config::from_toml("", "t", &[format!("system.n={n}")]).unwrap();
         let (a, b) = (estimate(&c(100_000)), estimate(&c(400_000)));
         assert_eq!(b - a, 300_000 * BYTES_PER_DISK);
-        // above the measured resident sizes (64 MB and 228 MB)
-        assert!(a > 64 << 20 && b > 228 << 20, "{a} {b}");
+        // above the measured resident sizes (44.7 MiB and 152.8 MiB)
+        assert!(a > 45 << 20 && b > 153 << 20, "{a} {b}");
         assert!(available().is_some(), "/proc/meminfo is readable on Linux");
         assert!(check(&c(2300)).is_ok());
     }

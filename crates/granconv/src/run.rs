@@ -14,6 +14,7 @@ use crate::io::config::{Config, Resolved};
 use crate::io::frame::Frame;
 use crate::observe::fields::{FieldSampler, Measurements};
 use serde::Serialize;
+use std::borrow::Cow;
 use std::time::Instant;
 
 /// Where a run is, for progress displays.
@@ -312,14 +313,16 @@ fn stop_at(config: &Config, per_particle: f64) -> Stop {
     }
 }
 
-/// Where a run continues from: a checkpoint's content.
+/// Where a run continues from: a checkpoint's content. A state being saved
+/// borrows the engine's ground state (no copy of the disks is made to write
+/// a checkpoint); one read back owns it (`RunState<'static>`).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct RunState {
+pub struct RunState<'a> {
     /// Stored as its TOML text (the config skips absent keys, which binary
     /// formats cannot).
     #[serde(with = "config_as_toml")]
     pub config: Config,
-    pub engine: SavedEngine,
+    pub engine: SavedEngine<'a>,
     /// The measurements so far (None during the warm-up).
     pub sampler: Option<FieldSampler>,
     /// The next cycle to complete, counting warm-up cycles from 1.
@@ -332,29 +335,45 @@ pub struct RunState {
     pub reference_rate: Option<f64>,
 }
 
+impl RunState<'_> {
+    /// A copy that owns everything (of a state being saved, which borrows
+    /// the engine's).
+    pub fn to_owned_state(&self) -> RunState<'static> {
+        RunState {
+            config: self.config.clone(),
+            engine: self.engine.to_owned_engine(),
+            sampler: self.sampler.clone(),
+            next_cycle: self.next_cycle,
+            cpu_seconds: self.cpu_seconds,
+            wall_seconds: self.wall_seconds,
+            reference_rate: self.reference_rate,
+        }
+    }
+}
+
 /// The engine's ground state, of whichever particle kind the config asks
-/// for.
+/// for (borrowed while being saved, owned when read back).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub enum SavedEngine {
+pub enum SavedEngine<'a> {
     /// One species of unit smooth disks.
-    Monodisperse(EngineState<Monodisperse>),
+    Monodisperse(Cow<'a, EngineState<Monodisperse>>),
     /// Species, sizes, masses, spins.
-    Mixture(EngineState<Mixture>),
+    Mixture(Cow<'a, EngineState<Mixture>>),
 }
 
 /// The particle kinds a run can have, and their saved states.
 pub trait RunKind: ParticleKind {
-    fn save(state: EngineState<Self>) -> SavedEngine;
-    fn restore(saved: SavedEngine) -> Result<EngineState<Self>, String>;
+    fn save(state: &EngineState<Self>) -> SavedEngine<'_>;
+    fn restore(saved: SavedEngine<'_>) -> Result<EngineState<Self>, String>;
 }
 
 impl RunKind for Monodisperse {
-    fn save(state: EngineState<Self>) -> SavedEngine {
-        SavedEngine::Monodisperse(state)
+    fn save(state: &EngineState<Self>) -> SavedEngine<'_> {
+        SavedEngine::Monodisperse(Cow::Borrowed(state))
     }
-    fn restore(saved: SavedEngine) -> Result<EngineState<Self>, String> {
+    fn restore(saved: SavedEngine<'_>) -> Result<EngineState<Self>, String> {
         match saved {
-            SavedEngine::Monodisperse(s) => Ok(s),
+            SavedEngine::Monodisperse(s) => Ok(s.into_owned()),
             SavedEngine::Mixture(_) => {
                 Err("the checkpoint holds a mixture, the config one species of unit disks".into())
             }
@@ -363,12 +382,12 @@ impl RunKind for Monodisperse {
 }
 
 impl RunKind for Mixture {
-    fn save(state: EngineState<Self>) -> SavedEngine {
-        SavedEngine::Mixture(state)
+    fn save(state: &EngineState<Self>) -> SavedEngine<'_> {
+        SavedEngine::Mixture(Cow::Borrowed(state))
     }
-    fn restore(saved: SavedEngine) -> Result<EngineState<Self>, String> {
+    fn restore(saved: SavedEngine<'_>) -> Result<EngineState<Self>, String> {
         match saved {
-            SavedEngine::Mixture(s) => Ok(s),
+            SavedEngine::Mixture(s) => Ok(s.into_owned()),
             SavedEngine::Monodisperse(_) => {
                 Err("the checkpoint holds one species of unit disks, the config a mixture or rough disks".into())
             }
@@ -376,7 +395,14 @@ impl RunKind for Mixture {
     }
 }
 
-impl SavedEngine {
+impl SavedEngine<'_> {
+    /// A copy that owns the ground state.
+    pub fn to_owned_engine(&self) -> SavedEngine<'static> {
+        match self {
+            SavedEngine::Monodisperse(s) => SavedEngine::Monodisperse(Cow::Owned(s.clone().into_owned())),
+            SavedEngine::Mixture(s) => SavedEngine::Mixture(Cow::Owned(s.clone().into_owned())),
+        }
+    }
     /// The counters at the time the state was saved.
     pub fn counters(&self) -> &Counters {
         match self {
@@ -388,8 +414,8 @@ impl SavedEngine {
     pub fn disk_states(self, config: &Config) -> Result<Vec<crate::engine::DiskState>, String> {
         let params = config.resolve().params;
         Ok(match self {
-            SavedEngine::Monodisperse(s) => Simulation::from_state(params, s)?.disk_states(),
-            SavedEngine::Mixture(s) => Simulation::from_state(params, s)?.disk_states(),
+            SavedEngine::Monodisperse(s) => Simulation::from_state(params, s.into_owned())?.disk_states(),
+            SavedEngine::Mixture(s) => Simulation::from_state(params, s.into_owned())?.disk_states(),
         })
     }
 }
@@ -409,7 +435,7 @@ mod config_as_toml {
 }
 
 /// Saves a run state somewhere (a checkpoint file).
-pub type SaveState<'a> = dyn FnMut(&RunState) -> std::io::Result<()> + 'a;
+pub type SaveState<'a> = dyn FnMut(&RunState<'_>) -> std::io::Result<()> + 'a;
 
 /// What the driver needs from its caller besides the config.
 pub struct Hooks<'a> {
@@ -423,7 +449,7 @@ pub struct Hooks<'a> {
 }
 
 impl Hooks<'_> {
-    fn save(&mut self, state: &RunState) -> Result<(), JobError> {
+    fn save(&mut self, state: &RunState<'_>) -> Result<(), JobError> {
         match self.checkpoint.as_deref_mut() {
             Some(save) => save(state).map_err(JobError::Checkpoint),
             None => Ok(()),
@@ -448,7 +474,7 @@ pub fn execute<'a>(
 }
 
 /// Runs a job from its start, or from `resume`, with checkpoints and interrupts.
-pub fn execute_with(config: &Config, resume: Option<RunState>, hooks: Hooks) -> Result<RunResult, JobError> {
+pub fn execute_with(config: &Config, resume: Option<RunState<'static>>, hooks: Hooks) -> Result<RunResult, JobError> {
     execute_observed(config, resume, hooks, &mut ())
 }
 
@@ -460,7 +486,7 @@ pub fn execute_with(config: &Config, resume: Option<RunState>, hooks: Hooks) -> 
 /// resume it sees only what happens after the checkpoint.
 pub fn execute_observed<O: Observer<Monodisperse> + Observer<Mixture>>(
     config: &Config,
-    resume: Option<RunState>,
+    resume: Option<RunState<'static>>,
     hooks: Hooks,
     observer: &mut O,
 ) -> Result<RunResult, JobError> {
@@ -476,7 +502,7 @@ pub enum Start {
     /// The config's initial state (random positions, Maxwellian velocities).
     Fresh,
     /// A checkpoint of this very run.
-    Resume(Box<RunState>),
+    Resume(Box<RunState<'static>>),
     /// Given positions and velocities (disk k is element k), e.g. another
     /// run's final state or a file: the run starts at time 0 from them.
     From(Vec<crate::engine::DiskState>),
@@ -538,16 +564,20 @@ fn drive<K: RunKind, O: Observer<K>>(
     let pairs = config.collisions.pairs;
     let chunk = (total as f64 / 400.0).clamp(0.01, 0.25) * cycle;
     let m = &config.measure;
-    let state_of =
-        |sim: &Simulation<K>, sampler: &Option<FieldSampler>, next_cycle: u64, reference_rate: Option<f64>| RunState {
-            config: config.clone(),
-            engine: K::save(sim.state()),
-            sampler: sampler.clone(),
-            next_cycle,
-            cpu_seconds: cpu_before + thread_cpu_seconds() - cpu_start,
-            wall_seconds: wall_before + wall_start.elapsed().as_secs_f64(),
-            reference_rate,
+    // the state to save, borrowing the engine's ground state
+    macro_rules! state_of {
+        ($next_cycle:expr) => {
+            RunState {
+                config: config.clone(),
+                engine: K::save(sim.ground_state()),
+                sampler: sampler.clone(),
+                next_cycle: $next_cycle,
+                cpu_seconds: cpu_before + thread_cpu_seconds() - cpu_start,
+                wall_seconds: wall_before + wall_start.elapsed().as_secs_f64(),
+                reference_rate,
+            }
         };
+    }
     for k in first_cycle..=total {
         if k == warmup + 1 && sampler.is_none() {
             sampler = Some(FieldSampler::new(
@@ -563,7 +593,7 @@ fn drive<K: RunKind, O: Observer<K>>(
         let mut at = clock(&sim, pairs);
         while at < until - 1e-9 * cycle {
             if hooks.interrupted() {
-                hooks.save(&state_of(&sim, &sampler, k, reference_rate))?;
+                hooks.save(&state_of!(k))?;
                 return Err(JobError::Interrupted);
             }
             let next = (at + chunk).min(until);
@@ -607,7 +637,7 @@ fn drive<K: RunKind, O: Observer<K>>(
         }
         let every = config.run.checkpoint_every;
         if (every > 0 && k.is_multiple_of(every)) || k == total {
-            hooks.save(&state_of(&sim, &sampler, k + 1, reference_rate))?;
+            hooks.save(&state_of!(k + 1))?;
         }
     }
     // run.cycles ≥ 1 (validated): the sampler was made at the first measured

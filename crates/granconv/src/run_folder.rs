@@ -53,7 +53,7 @@ pub enum Slot {
     /// summary.json is there, for this config.
     Finished,
     /// An interrupted run of this config, with its checkpoint.
-    Resume(Box<RunState>),
+    Resume(Box<RunState<'static>>),
     /// Nothing usable: start from scratch.
     Fresh,
 }
@@ -95,7 +95,7 @@ pub fn is_finished(dir: &Path) -> bool {
 
 /// The state of an interrupted run in `dir`, to continue it; a finished run
 /// or a missing or damaged checkpoint is bad input.
-pub fn resumable_state(dir: &Path) -> Result<RunState, Error> {
+pub fn resumable_state(dir: &Path) -> Result<RunState<'static>, Error> {
     let state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| Error::Input(e.to_string()))?;
     if is_finished(dir) {
         return Err(Error::Input(format!("the run in {} has finished already ({SUMMARY} exists)", dir.display())));
@@ -110,7 +110,7 @@ pub fn resumable_state(dir: &Path) -> Result<RunState, Error> {
 /// config.toml is rewritten and a finished run's summary.json removed
 /// first, so that an extension stopped half-way is an interrupted run of
 /// the longer config, to be resumed like any other.
-pub fn extend(dir: &Path, cycles: u64) -> Result<RunState, Error> {
+pub fn extend(dir: &Path, cycles: u64) -> Result<RunState<'static>, Error> {
     let mut state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| Error::Input(e.to_string()))?;
     let old = &state.config;
     let measured = (state.next_cycle - 1).saturating_sub(old.run.warmup_cycles);
@@ -208,7 +208,7 @@ impl RunLock {
 pub struct Job {
     pub config: Config,
     pub out: PathBuf,
-    pub resume: Option<RunState>,
+    pub resume: Option<RunState<'static>>,
     /// Start from these positions and velocities (disk k is element k)
     /// instead of the config's initial state ([`start_from`]).
     pub initial: Option<Vec<granconv_engine::DiskState>>,
@@ -289,10 +289,12 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
         None
     };
     let checkpoint_path = out.join(CHECKPOINT);
-    let mut last_state: Option<RunState> = None;
-    let mut save = |state: &RunState| -> std::io::Result<()> {
+    // what an interruption reports of the last checkpoint (not its disks:
+    // a second copy of the state would cost about 100 bytes a disk)
+    let mut last_state: Option<Checkpointed> = None;
+    let mut save = |state: &RunState<'_>| -> std::io::Result<()> {
         write_atomic(&checkpoint_path, &crate::io::checkpoint::encode(state)).map_err(std::io::Error::other)?;
-        last_state = Some(state.clone());
+        last_state = Some(Checkpointed::of(state));
         Ok(())
     };
     let outcome = {
@@ -342,7 +344,7 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
 }
 
 /// Snapshot frames written before the checkpoint `state` was taken.
-fn frames_before(state: &RunState) -> usize {
+fn frames_before(state: &RunState<'_>) -> usize {
     let c = &state.config;
     let measured_done = (state.next_cycle - 1).saturating_sub(c.run.warmup_cycles);
     (measured_done / c.measure.snapshot_every as u64) as usize
@@ -351,7 +353,7 @@ fn frames_before(state: &RunState) -> usize {
 /// Reopens the snapshot file of an interrupted run, keeping only the frames
 /// written before the checkpoint (a frame is one per `snapshot_every`
 /// measured cycles completed).
-fn open_dump_for_resume(path: &Path, state: &RunState) -> std::io::Result<std::fs::File> {
+fn open_dump_for_resume(path: &Path, state: &RunState<'_>) -> std::io::Result<std::fs::File> {
     let frames = frames_before(state);
     let text = std::fs::read_to_string(path).unwrap_or_default();
     let keep =
@@ -363,9 +365,28 @@ fn open_dump_for_resume(path: &Path, state: &RunState) -> std::io::Result<std::f
     Ok(file)
 }
 
+/// Of a checkpoint just written, what [`write_partial`] reports.
+struct Checkpointed {
+    config: Config,
+    next_cycle: u64,
+    cpu_seconds: f64,
+    sampler: Option<crate::observe::fields::FieldSampler>,
+}
+
+impl Checkpointed {
+    fn of(state: &RunState<'_>) -> Self {
+        Checkpointed {
+            config: state.config.clone(),
+            next_cycle: state.next_cycle,
+            cpu_seconds: state.cpu_seconds,
+            sampler: state.sampler.clone(),
+        }
+    }
+}
+
 /// What an interrupted run leaves beside its checkpoint: its progress and
 /// the windows measured so far.
-fn write_partial(dir: &mut OutputDir, state: &RunState) -> Result<(), Error> {
+fn write_partial(dir: &mut OutputDir, state: &Checkpointed) -> Result<(), Error> {
     let c = &state.config;
     let progress = serde_json::json!({
         "next_cycle": state.next_cycle,

@@ -19,9 +19,9 @@ fn without_timings(s: &granconv::Summary) -> serde_json::Value {
 #[test]
 fn a_resumed_rough_mixture_run_ends_bit_for_bit_where_the_straight_run_ends() {
     let config = Config::from_toml(TEXT, "test", &[]).unwrap();
-    let mut states: Vec<RunState> = Vec::new();
-    let mut save = |s: &RunState| -> std::io::Result<()> {
-        states.push(s.clone());
+    let mut states: Vec<RunState<'static>> = Vec::new();
+    let mut save = |s: &RunState<'_>| -> std::io::Result<()> {
+        states.push(s.to_owned_state());
         Ok(())
     };
     let straight = execute_with(
@@ -58,9 +58,9 @@ fn a_resumed_rough_mixture_run_ends_bit_for_bit_where_the_straight_run_ends() {
 
 #[test]
 fn a_checkpoint_of_a_mixture_does_not_resume_a_monodisperse_config() {
-    let mut states: Vec<RunState> = Vec::new();
-    let mut save = |s: &RunState| -> std::io::Result<()> {
-        states.push(s.clone());
+    let mut states: Vec<RunState<'static>> = Vec::new();
+    let mut save = |s: &RunState<'_>| -> std::io::Result<()> {
+        states.push(s.to_owned_state());
         Ok(())
     };
     let short = Config::from_toml(&TEXT.replace("cycles = 4", "cycles = 1"), "test", &[]).unwrap();

@@ -36,18 +36,23 @@ pub enum CheckpointError {
     Decode { path: String, message: String },
 }
 
-pub fn encode(state: &RunState) -> Vec<u8> {
-    let payload = postcard::to_stdvec(state).expect("a run state always serializes");
-    let mut out = Vec::with_capacity(HEADER + payload.len());
+/// The checkpoint file's bytes. The payload is encoded straight after a
+/// header whose length and checksum are filled in afterwards, so the state
+/// is held once more in memory (its encoding), not twice.
+pub fn encode(state: &RunState<'_>) -> Vec<u8> {
+    let mut out = Vec::with_capacity(HEADER);
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&crc32fast::hash(&payload).to_le_bytes());
-    out.extend_from_slice(&payload);
+    out.resize(HEADER, 0);
+    let mut out = postcard::to_extend(state, out).expect("a run state always serializes");
+    let length = (out.len() - HEADER) as u64;
+    let crc = crc32fast::hash(&out[HEADER..]);
+    out[12..20].copy_from_slice(&length.to_le_bytes());
+    out[20..24].copy_from_slice(&crc.to_le_bytes());
     out
 }
 
-pub fn decode(bytes: &[u8], path: &str) -> Result<RunState, CheckpointError> {
+pub fn decode(bytes: &[u8], path: &str) -> Result<RunState<'static>, CheckpointError> {
     if bytes.len() < 8 || &bytes[..8] != MAGIC {
         return Err(CheckpointError::NotACheckpoint(path.into()));
     }
@@ -70,7 +75,7 @@ pub fn decode(bytes: &[u8], path: &str) -> Result<RunState, CheckpointError> {
     postcard::from_bytes(payload).map_err(|e| CheckpointError::Decode { path: path.into(), message: e.to_string() })
 }
 
-pub fn read(path: &Path) -> Result<RunState, CheckpointError> {
+pub fn read(path: &Path) -> Result<RunState<'static>, CheckpointError> {
     let name = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| CheckpointError::Read { path: name.clone(), source })?;
     decode(&bytes, &name)
@@ -81,12 +86,12 @@ mod tests {
     use super::*;
     use crate::io::config::Config;
 
-    fn state() -> RunState {
+    fn state() -> RunState<'static> {
         let config = Config::from_toml("", "", &["system.n=500".into(), "run.cycles=1".into()]).unwrap();
         let sim = crate::engine::Simulation::new(config.resolve().params).unwrap();
         RunState {
             config,
-            engine: crate::run::SavedEngine::Monodisperse(sim.state()),
+            engine: crate::run::SavedEngine::Monodisperse(std::borrow::Cow::Owned(sim.state())),
             sampler: None,
             next_cycle: 3,
             cpu_seconds: 1.5,
