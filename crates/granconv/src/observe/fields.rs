@@ -561,7 +561,7 @@ impl<K: ParticleKind> Observer<K> for FieldSampler {
                 self.window_corr.add_velocity(self.corr.cell_of_fraction(fx, fy), s.vx, s.vy);
             }
             if self.periodic_x {
-                self.rolls.add(cell % self.main.nx, s.vy);
+                self.rolls.add(column, s.vy);
             }
         }
         if self.periodic_x {
