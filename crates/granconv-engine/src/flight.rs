@@ -43,6 +43,23 @@ pub fn time_to_rise(rise: f64, vy: f64, g: f64) -> f64 {
     2.0 * rise / (vy + disc.sqrt())
 }
 
+/// `x.rem_euclid(w)` for w > 0, bit for bit, without the library's
+/// remainder where x is within one period of [0, w) (a periodic disk's x
+/// always is): x itself, x − w (exact there) or x + w, as `rem_euclid`
+/// computes them (x = −w is left to it: its remainder is −0).
+#[inline(always)]
+pub fn wrap(x: f64, w: f64) -> f64 {
+    if (0.0..w).contains(&x) {
+        x
+    } else if (w..2.0 * w).contains(&x) {
+        x - w
+    } else if x < 0.0 && x > -w {
+        x + w
+    } else {
+        x.rem_euclid(w)
+    }
+}
+
 /// Time until a coordinate moving at constant speed `v` reaches the level
 /// `lo` (when moving down) or `hi` (when moving up); +inf when at rest.
 #[inline(always)]
@@ -98,6 +115,28 @@ mod tests {
 
     fn height(y0: f64, vy: f64, g: f64, t: f64) -> f64 {
         y0 + vy * t - 0.5 * g * t * t
+    }
+
+    #[test]
+    fn wrap_is_rem_euclid_bit_for_bit() {
+        let mut state = 5u64;
+        let mut rand = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for w in [1.0, 3.7, 100.17805747251937, 1e-3, 1e6] {
+            let mut xs = vec![0.0, -0.0, w, -w, 2.0 * w, -2.0 * w, 3.0 * w, 1e300, -1e300, f64::MIN_POSITIVE];
+            for e in [0.0, w, 2.0 * w, -w] {
+                xs.extend([e.next_down(), e.next_up()]);
+            }
+            for _ in 0..100_000 {
+                xs.push((rand() * 5.0 - 2.0) * w);
+            }
+            for x in xs {
+                assert_eq!(wrap(x, w).to_bits(), x.rem_euclid(w).to_bits(), "{x} mod {w}");
+            }
+        }
+        assert!(wrap(f64::NAN, 2.0).is_nan());
     }
 
     #[test]

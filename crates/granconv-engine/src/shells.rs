@@ -9,7 +9,7 @@
 //! are near in memory.
 
 use crate::disk::EV_RECHECK;
-use crate::flight::{time_to_fall, time_to_leave_linear, time_to_rise};
+use crate::flight::{time_to_fall, time_to_leave_linear, time_to_rise, wrap};
 use crate::kind::ParticleKind;
 use crate::simulation::Simulation;
 
@@ -99,7 +99,7 @@ impl<K: ParticleKind> Simulation<K> {
             }
             let mut dx = (c[0] - m[0] as f64).abs();
             if periodic {
-                dx = dx.rem_euclid(w);
+                dx = wrap(dx, w);
                 dx = dx.min(w - dx);
             }
             // two centres each within `shell` of a square's middle can touch
@@ -170,7 +170,7 @@ impl<K: ParticleKind> Simulation<K> {
     /// The grid cell of a shell centre (centres stay unwrapped next to their
     /// disk; only the cell is found on the wrapped x).
     pub(crate) fn shell_cell(&self, c: [f64; 2]) -> usize {
-        let x = if self.periodic { c[0].rem_euclid(self.params.width) } else { c[0] };
+        let x = if self.periodic { wrap(c[0], self.params.width) } else { c[0] };
         self.grid.cell_at(x, c[1])
     }
 

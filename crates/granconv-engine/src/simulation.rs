@@ -312,7 +312,7 @@ impl<K: ParticleKind> Simulation<K> {
         let dt = t - d.t;
         let mut x = d.x + vx * dt;
         if self.periodic {
-            x = x.rem_euclid(self.params.width);
+            x = crate::flight::wrap(x, self.params.width);
         }
         DiskState { x, y: d.y + (d.vy - self.half_g * dt) * dt, vx, vy: d.vy - self.params.gravity * dt }
     }
