@@ -123,12 +123,8 @@ impl CellSums {
     /// A disk of mass m and diameter² d2 (a weighted sum).
     #[inline]
     fn add_weighted(&mut self, c: usize, m: f64, d2: f64, vx: f64, vy: f64) {
-        self.mass[c] += m;
-        self.d2[c] += d2;
+        self.add_velocity_weighted(c, m, d2, vx, vy);
         let s = &mut self.cells[c];
-        s.count += 1.0;
-        s.sx += m * vx;
-        s.sy += m * vy;
         s.sxx += m * vx * vx;
         s.syy += m * vy * vy;
     }
@@ -625,8 +621,8 @@ impl FieldSampler {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::engine::boundary::{HorizontalWall, SideWalls};
-    use crate::engine::{Params, Stop};
+    use crate::engine::Stop;
+    use crate::engine::boundary::SideWalls;
 
     /// Three samplers on one run: the default one (correlation grid = circulation
     /// grid, summed once, its cells from the nested main grid's) and two whose
@@ -636,21 +632,10 @@ mod tests {
     #[test]
     fn a_correlation_grid_shared_with_the_circulation_grid_gives_the_same_numbers() {
         for sides in [SideWalls::Elastic, SideWalls::Periodic] {
-            let params = Params {
-                n: 400,
-                width: 40.0,
-                height: 40.0,
-                gravity: 0.05,
-                restitution: 0.97,
-                bottom: HorizontalWall::Thermal,
-                top: HorizontalWall::Elastic,
-                sides,
-                wall_temperature: 1.0,
-                pair_collisions: true,
-                shell: 0.6,
-                seed: 5,
-                tc: 0.0,
-            };
+            let side = if sides == SideWalls::Periodic { "periodic" } else { "elastic" };
+            let sets = ["system.n=400".to_string(), format!("walls.sides=\"{side}\""), "run.seed=5".into()];
+            let params = crate::io::config::Config::from_toml("", "test", &sets).unwrap().resolve().params;
+            assert_eq!(params.sides, sides);
             let mut sim = Simulation::new(params).unwrap();
             sim.set_sample_interval(0.5);
             // `shared` also finds its circulation cells from the main grid's
