@@ -18,7 +18,7 @@ use crate::io::config::Config;
 
 /// Bytes per disk (measured 369, rounded up).
 pub const BYTES_PER_DISK: u64 = 400;
-/// Bytes that do not grow with N (measured about 7 MB, rounded up).
+/// Bytes that do not grow with N (measured about 9 MB, rounded up).
 pub const FIXED_BYTES: u64 = 32 << 20;
 
 /// The memory a run of `config` needs, in bytes.

@@ -399,8 +399,8 @@ impl SavedEngine<'_> {
     /// A copy that owns the ground state.
     pub fn to_owned_engine(&self) -> SavedEngine<'static> {
         match self {
-            SavedEngine::Monodisperse(s) => SavedEngine::Monodisperse(Cow::Owned(s.clone().into_owned())),
-            SavedEngine::Mixture(s) => SavedEngine::Mixture(Cow::Owned(s.clone().into_owned())),
+            SavedEngine::Monodisperse(s) => SavedEngine::Monodisperse(Cow::Owned(s.as_ref().clone())),
+            SavedEngine::Mixture(s) => SavedEngine::Mixture(Cow::Owned(s.as_ref().clone())),
         }
     }
     /// The counters at the time the state was saved.

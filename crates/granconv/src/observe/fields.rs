@@ -537,21 +537,13 @@ impl<K: ParticleKind> Observer<K> for FieldSampler {
         let mut kinetic = 0.0;
         let (width, height) = self.box_size();
         let shared = self.corr_is_circ();
-        // the circulation cell from the main grid's column and row when
-        // the grids nest by powers of two (the default 20 × 20 over 10 × 10)
         let nested = self.main.shifts_to(&self.circ);
-        let (nx, circ_nx) = (self.main.nx, self.circ.nx);
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             kinetic += s.vx * s.vx + s.vy * s.vy;
             let (fx, fy) = (s.x / width, s.y / height);
-            let (column, row) = self.main.column_row_of_fraction(fx, fy);
-            let cell = row * nx + column;
+            let (column, cell, circ_cell) = self.cells_of(nested, fx, fy);
             self.window_main.add(cell, s.vx, s.vy);
-            let circ_cell = match nested {
-                Some((sx, sy)) => (row >> sy) * circ_nx + (column >> sx),
-                None => self.circ.cell_of_fraction(fx, fy),
-            };
             self.window_circ.add_velocity(circ_cell, s.vx, s.vy);
             if !shared {
                 self.window_corr.add_velocity(self.corr.cell_of_fraction(fx, fy), s.vx, s.vy);
@@ -560,12 +552,7 @@ impl<K: ParticleKind> Observer<K> for FieldSampler {
                 self.rolls.add(column, s.vy);
             }
         }
-        if self.periodic_x {
-            self.rolls.end_sample(&self.main, time);
-        }
-        self.kinetic_sum += kinetic / (2 * sim.n()) as f64;
-        self.window_samples += 1;
-        self.samples += 1;
+        self.end_sample(time, kinetic, sim.n());
     }
 }
 
@@ -593,26 +580,48 @@ impl FieldSampler {
         let mut kinetic = 0.0;
         let (width, height) = self.box_size();
         let shared = self.corr_is_circ();
+        let nested = self.main.shifts_to(&self.circ);
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             let (m, r) = (kind.mass(i), kind.radius(i));
             let d2 = 4.0 * r * r;
             kinetic += m * (s.vx * s.vx + s.vy * s.vy);
             let (fx, fy) = (s.x / width, s.y / height);
-            let cell = self.main.cell_of_fraction(fx, fy);
+            let (column, cell, circ_cell) = self.cells_of(nested, fx, fy);
             self.window_main.add_weighted(cell, m, d2, s.vx, s.vy);
-            self.window_circ.add_velocity_weighted(self.circ.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
+            self.window_circ.add_velocity_weighted(circ_cell, m, d2, s.vx, s.vy);
             if !shared {
                 self.window_corr.add_velocity_weighted(self.corr.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
             }
             if self.periodic_x {
-                self.rolls.add(cell % self.main.nx, m * s.vy);
+                self.rolls.add(column, m * s.vy);
             }
         }
+        self.end_sample(time, kinetic, sim.n());
+    }
+
+    /// The cells of a disk at fractions (fx, fy) of the box: its column and
+    /// cell of the main grid, and its circulation cell, taken from the main
+    /// grid's column and row when the grids nest (`nested`, from
+    /// [`Grid::shifts_to`]: the default 20 × 20 over 10 × 10).
+    #[inline(always)]
+    fn cells_of(&self, nested: Option<(u32, u32)>, fx: f64, fy: f64) -> (usize, usize, usize) {
+        let (column, row) = self.main.column_row_of_fraction(fx, fy);
+        let circ_cell = match nested {
+            Some((sx, sy)) => (row >> sy) * self.circ.nx + (column >> sx),
+            None => self.circ.cell_of_fraction(fx, fy),
+        };
+        (column, row * self.main.nx + column, circ_cell)
+    }
+
+    /// After a sample's disks: the roll series' sample, the kinetic
+    /// temperature's sum (`kinetic` is Σ m v² over the n disks) and the
+    /// sample counts.
+    fn end_sample(&mut self, time: f64, kinetic: f64, n: usize) {
         if self.periodic_x {
             self.rolls.end_sample(&self.main, time);
         }
-        self.kinetic_sum += kinetic / (2 * sim.n()) as f64;
+        self.kinetic_sum += kinetic / (2 * n) as f64;
         self.window_samples += 1;
         self.samples += 1;
     }
@@ -647,11 +656,21 @@ mod tests {
             assert!(
                 shared.main.shifts_to(&shared.circ).is_some() && circ_alone.main.shifts_to(&circ_alone.circ).is_none()
             );
+            // the mass-weighted sums of a mixture go the same two ways
+            let mut shared_weighted = FieldSampler::new(&sim, [20, 20], [10, 10], [10, 10], true);
+            let mut circ_alone_weighted = FieldSampler::new(&sim, [8, 8], [10, 10], [4, 5], true);
             for w in 1..=3u64 {
-                let mut all = (&mut shared, &mut corr_alone, &mut circ_alone);
+                let weighted = (&mut shared_weighted, &mut circ_alone_weighted);
+                let mut all = (&mut shared, &mut corr_alone, &mut circ_alone, weighted);
                 sim.run(Stop::PairCollisions(w * 20_000), &mut all).unwrap();
                 all.end_window(&sim);
             }
+            let (wa, wc) = (shared_weighted.finish(), circ_alone_weighted.finish());
+            assert_eq!((wa.windows.len(), wc.windows.len()), (3, 3));
+            for (a, c) in wa.windows.iter().zip(&wc.windows) {
+                assert_eq!(a.circulation.to_bits(), c.circulation.to_bits(), "weighted, {sides:?}");
+            }
+            assert_eq!(wa.circulation_field.ux, wc.circulation_field.ux);
             let (a, b, c) = (shared.finish(), corr_alone.finish(), circ_alone.finish());
             assert!(a.samples > 100);
             for ((wa, wb), wc) in a.windows.iter().zip(&b.windows).zip(&c.windows) {
