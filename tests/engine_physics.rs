@@ -59,6 +59,32 @@ fn long_runs_do_not_overlap() {
     }
 }
 
+#[test]
+fn a_large_system_keeps_its_indexes_small_and_its_disks_apart() {
+    // N = 6 * 10^4 takes the narrow neighbour rows (a few lists spill into
+    // wider rows); after 36 collisions a disk (renumberings with spilled
+    // lists, calendar rebuilds) no pair overlaps, the ledger is closed, and the derived
+    // indexes hold what docs say: neighbour rows 32 bytes a disk plus the
+    // spilled lists, the calendar (ring heads, reserved pool) about 20,
+    // the grid about 37
+    let n = 60_000;
+    let mut s = sim(&[&format!("system.n={n}"), "collisions.qn=20"]);
+    s.run(Stop::PairCollisions(18 * n as u64), &mut ()).unwrap();
+    assert!(s.counters().events > 50 * n as u64, "a renumbering after the first");
+    let d = s.min_distance();
+    assert!(d > 1.0 - 1e-9, "min distance {d}");
+    assert!(s.ledger_error() < 1e-10);
+    let per_disk = |part: &str| {
+        let bytes = s.memory().iter().find(|p| p.0 == part).unwrap().1;
+        bytes as f64 / n as f64
+    };
+    assert_eq!(per_disk("disks"), 96.0);
+    let (rows, calendar, grid) = (per_disk("neighbours"), per_disk("calendar"), per_disk("grid"));
+    assert!((32.0..34.0).contains(&rows), "neighbour rows {rows} bytes a disk");
+    assert!(calendar < 24.0, "calendar {calendar} bytes a disk");
+    assert!(grid < 40.0, "grid {grid} bytes a disk");
+}
+
 /// Collects the velocities of disks at the bottom wall.
 #[derive(Default)]
 struct BaseHits {

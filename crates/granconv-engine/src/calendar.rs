@@ -15,6 +15,11 @@
 //! Events leave in the order of (time, particle): ties go to the lower
 //! index, so the order does not depend on how the queue is laid out, and Δt
 //! and the rebuilds that retune it never change a trajectory.
+//!
+//! The calendar keeps no copy of the times: it reads each particle's
+//! current one from the caller ([`EventTimes`]: the engine's event records)
+//! when it serves a bucket or checks the heap's top. The caller must
+//! [`Calendar::set`] a particle whenever its time changes.
 
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -26,6 +31,24 @@ struct Entry {
     /// Bits of the (non-negative) time: their integer order is the time order.
     time_bits: u64,
     particle: u32,
+}
+
+/// Where the calendar reads each particle's current event time (+inf: no
+/// event).
+pub trait EventTimes {
+    fn time(&self, particle: usize) -> f64;
+    /// Number of particles.
+    fn count(&self) -> usize;
+}
+
+impl EventTimes for [f64] {
+    #[inline(always)]
+    fn time(&self, particle: usize) -> f64 {
+        self[particle]
+    }
+    fn count(&self) -> usize {
+        self.len()
+    }
 }
 
 /// Mean number of events wanted per bucket.
@@ -55,7 +78,8 @@ const NIL: u32 = u32::MAX;
 
 #[derive(Clone, Debug)]
 pub struct Calendar {
-    times: Vec<f64>,
+    /// Number of particles.
+    n: usize,
     width: f64,
     inv_width: f64,
     /// Head of each bucket's list of chunks in `pool` (a power of two of them).
@@ -77,12 +101,19 @@ pub struct Calendar {
 impl Calendar {
     pub fn new(n: usize) -> Self {
         Calendar {
-            times: vec![f64::INFINITY; n],
+            n,
+            // until the first rebuild chooses Δt, every event (but one at
+            // t = 0) falls beyond the ring and waits in the overflow list,
+            // six to a chunk: the events set while a simulation is built
+            // (two per disk) never fill the heap
             width: 1.0,
-            inv_width: 1.0,
+            inv_width: f64::MAX,
             heads: vec![NIL; 1],
             overflow: NIL,
-            pool: Vec::new(),
+            // about 0.4 chunks a particle in steady state: reserved at once
+            // (untouched capacity costs no memory) so that the pool is not
+            // moved as it grows, which can leave the old copy resident
+            pool: Vec::with_capacity(n / 2 + 16),
             free: NIL,
             base: 0,
             current: 0,
@@ -93,15 +124,9 @@ impl Calendar {
 
     /// Bytes the calendar holds (capacities, so what it has allocated).
     pub fn bytes(&self) -> usize {
-        self.times.capacity() * 8
-            + self.heads.capacity() * 4
+        self.heads.capacity() * 4
             + self.pool.capacity() * std::mem::size_of::<Chunk>()
             + self.heap.capacity() * std::mem::size_of::<Entry>()
-    }
-
-    #[inline(always)]
-    pub fn time_of(&self, particle: usize) -> f64 {
-        self.times[particle]
     }
 
     #[inline(always)]
@@ -109,28 +134,17 @@ impl Calendar {
         (time * self.inv_width) as u64
     }
 
-    /// Set particle's event time (+inf: no event).
+    /// Particle's event time is now `time` (+inf: no event); the caller's
+    /// [`EventTimes`] must say the same from now on.
     #[inline]
     pub fn set(&mut self, particle: usize, time: f64) {
         debug_assert!(time >= 0.0, "event times are never negative");
-        self.times[particle] = time;
+        // (every 16 N sets the queue is rebuilt at the next peek: Δt retuned,
+        // the stale entries dropped)
         self.sets_since_rebuild += 1;
-        if self.sets_since_rebuild > 16 * self.times.len() + 1024 {
-            self.rebuild();
-            return;
-        }
         if time.is_finite() {
             self.place(Entry { time_bits: time.to_bits(), particle: particle as u32 });
         }
-    }
-
-    /// Every particle's event time anew (`time(i)`), and the queue rebuilt
-    /// from them, reusing what the calendar has allocated.
-    pub fn reset(&mut self, time: impl Fn(usize) -> f64) {
-        for (i, t) in self.times.iter_mut().enumerate() {
-            *t = time(i);
-        }
-        self.rebuild();
     }
 
     /// Adds a particle to the list that starts at `head`; returns the new
@@ -188,22 +202,20 @@ impl Calendar {
         }
     }
 
-    #[inline(always)]
-    fn is_live(&self, e: &Entry) -> bool {
-        self.times[e.particle as usize].to_bits() == e.time_bits
-    }
-
     /// The earliest event: (time, particle); (+inf, 0) when there is none.
     #[inline]
-    pub fn peek_next(&mut self) -> (f64, usize) {
+    pub fn peek_next<T: EventTimes + ?Sized>(&mut self, times: &T) -> (f64, usize) {
+        if self.sets_since_rebuild > 16 * self.n + 1024 {
+            self.rebuild(times);
+        }
         loop {
             while let Some(&Reverse(top)) = self.heap.peek() {
-                if self.is_live(&top) {
+                if times.time(top.particle as usize).to_bits() == top.time_bits {
                     return (f64::from_bits(top.time_bits), top.particle as usize);
                 }
                 self.heap.pop();
             }
-            if !self.advance() {
+            if !self.advance(times) {
                 return (f64::INFINITY, 0);
             }
         }
@@ -211,13 +223,13 @@ impl Calendar {
 
     /// Moves to the next bucket and loads its live entries into the heap;
     /// false when nothing is left anywhere.
-    fn advance(&mut self) -> bool {
+    fn advance<T: EventTimes + ?Sized>(&mut self, times: &T) -> bool {
         let nb = self.heads.len() as u64;
         for _ in 0..nb {
             self.current += 1;
             if self.current >= self.base + nb {
                 self.base = self.current;
-                self.spill_overflow();
+                self.spill_overflow(times);
                 // an overflow entry that is due now went to the heap
                 if !self.heap.is_empty() {
                     return true;
@@ -232,7 +244,7 @@ impl Calendar {
                 // and the second copy is stale once the first is served
                 let current = self.current;
                 self.drain_list(head, |cal, p| {
-                    let t = cal.times[p as usize];
+                    let t = times.time(p as usize);
                     if t.is_finite() && cal.bucket_of(t) == current {
                         cal.heap.push(Reverse(Entry { time_bits: t.to_bits(), particle: p }));
                     }
@@ -248,10 +260,10 @@ impl Calendar {
         // earliest overflow entry would serve them a ring period late, so the
         // queue is rebuilt from every particle's own event time (this is
         // rare: a turn of the ring is several mean event times)
-        if !self.times.iter().any(|t| t.is_finite()) {
+        if !(0..self.n).any(|p| times.time(p).is_finite()) {
             return false;
         }
-        self.rebuild();
+        self.rebuild(times);
         true
     }
 
@@ -259,10 +271,10 @@ impl Calendar {
     /// is its particle's current time, wherever that is now: one whose
     /// time was replaced by a nearer one is placed again beside that one's
     /// own entry, a copy the liveness checks above make harmless.
-    fn spill_overflow(&mut self) {
+    fn spill_overflow<T: EventTimes + ?Sized>(&mut self, times: &T) {
         let head = std::mem::replace(&mut self.overflow, NIL);
         self.drain_list(head, |cal, p| {
-            let t = cal.times[p as usize];
+            let t = times.time(p as usize);
             if t.is_finite() {
                 cal.place(Entry { time_bits: t.to_bits(), particle: p });
             }
@@ -271,14 +283,15 @@ impl Calendar {
 
     /// Rebuilds the queue from the particles' current event times, choosing
     /// Δt so that a bucket holds a few events: O(N), done every 16 N updates.
-    pub fn rebuild(&mut self) {
+    pub fn rebuild<T: EventTimes + ?Sized>(&mut self, times: &T) {
+        debug_assert_eq!(times.count(), self.n);
         self.sets_since_rebuild = 0;
         self.heap.clear();
         self.pool.clear();
         self.free = NIL;
         self.overflow = NIL;
         self.heads.iter_mut().for_each(|h| *h = NIL);
-        let finite = || self.times.iter().copied().filter(|t| t.is_finite());
+        let finite = || (0..self.n).map(|p| times.time(p)).filter(|t| t.is_finite());
         let count = finite().count();
         if count == 0 {
             return;
@@ -298,8 +311,8 @@ impl Calendar {
         self.heads.shrink_to_fit();
         self.current = self.bucket_of(now);
         self.base = self.current;
-        for i in 0..self.times.len() {
-            let t = self.times[i];
+        for i in 0..self.n {
+            let t = times.time(i);
             if t.is_finite() {
                 self.place(Entry { time_bits: t.to_bits(), particle: i as u32 });
             }
@@ -311,12 +324,34 @@ impl Calendar {
 mod tests {
     use super::*;
 
+    /// A calendar and the times it reads.
+    struct Cal {
+        cal: Calendar,
+        times: Vec<f64>,
+    }
+
+    impl Cal {
+        fn new(n: usize) -> Self {
+            Cal { cal: Calendar::new(n), times: vec![f64::INFINITY; n] }
+        }
+        fn set(&mut self, i: usize, t: f64) {
+            self.times[i] = t;
+            self.cal.set(i, t);
+        }
+        fn peek_next(&mut self) -> (f64, usize) {
+            self.cal.peek_next(&self.times[..])
+        }
+        fn rebuild(&mut self) {
+            self.cal.rebuild(&self.times[..]);
+        }
+    }
+
     #[test]
     fn an_overflow_entry_that_falls_due_as_the_ring_turns_is_not_lost() {
         // one particle, a ring of 16 one-unit buckets from the rebuild at
         // t = 0: an event 16 units ahead waits in the overflow, and comes
         // due exactly when the ring turns over
-        let mut cal = Calendar::new(1);
+        let mut cal = Cal::new(1);
         cal.set(0, 0.0);
         cal.rebuild();
         assert_eq!(cal.peek_next(), (0.0, 0));
@@ -344,7 +379,7 @@ mod tests {
         // an event-driven pattern: pop the minimum, reschedule it later, and
         // now and then reschedule another particle, sometimes far ahead
         let n = 300;
-        let mut cal = Calendar::new(n);
+        let mut cal = Cal::new(n);
         let mut times = vec![f64::INFINITY; n];
         let mut state = 12345u64;
         let mut rand = || {
@@ -379,11 +414,11 @@ mod tests {
         // the ring and back: its ring entries carry no time, so the bucket
         // holds copies of it; each live time must still come out once, in
         // order with particle 1's
-        let mut cal = Calendar::new(2);
+        let mut cal = Cal::new(2);
         cal.set(0, 1.0);
         cal.set(1, 3.0);
         cal.rebuild();
-        let width = cal.width;
+        let width = cal.cal.width;
         cal.set(0, 3.0 + 0.1 * width);
         cal.set(0, 3.0 + 0.2 * width);
         cal.set(0, 3.0 + 0.3 * width);
@@ -404,7 +439,7 @@ mod tests {
 
     #[test]
     fn ties_go_to_the_lower_index_and_empty_is_infinite() {
-        let mut cal = Calendar::new(4);
+        let mut cal = Cal::new(4);
         assert_eq!(cal.peek_next().0, f64::INFINITY);
         cal.set(3, 2.0);
         cal.set(1, 2.0);

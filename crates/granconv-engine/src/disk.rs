@@ -81,6 +81,17 @@ impl EventCache {
     }
 }
 
+/// The calendar reads a disk's event time as the earliest of its three.
+impl crate::calendar::EventTimes for [EventCache] {
+    #[inline(always)]
+    fn time(&self, particle: usize) -> f64 {
+        self[particle].earliest()
+    }
+    fn count(&self) -> usize {
+        self.len()
+    }
+}
+
 /// Event codes: what a disk's pending wall event is (and "no partner").
 pub(crate) const EV_BOTTOM: u32 = u32::MAX - 1;
 pub(crate) const EV_TOP: u32 = u32::MAX - 2;

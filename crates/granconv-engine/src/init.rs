@@ -235,7 +235,13 @@ fn random_positions<R: rand::Rng>(p: &Params, diameter: f64, rng: &mut R) -> Opt
     let nx = (p.width / diameter).floor().max(1.0) as usize;
     let ny = (p.height / diameter).floor().max(1.0) as usize;
     let (cw, ch) = (p.width / nx as f64, p.height / ny as f64);
-    let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+    // each cell a linked list through `next` (its most recent disk first):
+    // two flat arrays, not a small allocation per cell, which would stay
+    // in the allocator's arena after the placement (about 20 bytes a disk
+    // of the simulation's peak memory)
+    const END: u32 = u32::MAX;
+    let mut head: Vec<u32> = vec![END; nx * ny];
+    let mut next: Vec<u32> = Vec::with_capacity(p.n);
     let mut placed: Vec<[f64; 2]> = Vec::with_capacity(p.n);
     let periodic = p.sides == SideWalls::Periodic;
     let max_attempts = 1000 * p.n as u64 + 10_000;
@@ -251,8 +257,10 @@ fn random_positions<R: rand::Rng>(p: &Params, diameter: f64, rng: &mut R) -> Opt
         let cy = ((y / ch) as usize).min(ny - 1);
         let mut free = true;
         around(cx, cy, nx, ny, periodic, |c| {
-            for &k in &cells[c] {
+            let mut k = head[c];
+            while k != END {
                 let q = placed[k as usize];
+                k = next[k as usize];
                 let mut ddx = (x - q[0]).abs();
                 if periodic {
                     ddx = ddx.min(p.width - ddx);
@@ -266,7 +274,9 @@ fn random_positions<R: rand::Rng>(p: &Params, diameter: f64, rng: &mut R) -> Opt
             true
         });
         if free {
-            cells[cy * nx + cx].push(placed.len() as u32);
+            let c = cy * nx + cx;
+            next.push(head[c]);
+            head[c] = placed.len() as u32;
             placed.push([x, y]);
         }
     }

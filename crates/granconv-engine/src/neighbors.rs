@@ -165,34 +165,59 @@ impl ShellGrid {
     }
 }
 
-/// Symmetric neighbour lists in one flat array with a fixed stride: row i
-/// is [length, neighbour, neighbour, …], so a disk's list and its length
-/// are one cache line (stride 16: up to 15 neighbours). Grown (rarely,
-/// never in steady state) when a disk gains more neighbours than fit.
+/// Symmetric neighbour lists. Row i is `inline + 1` u32 in one flat array,
+/// [length, neighbour, neighbour, …], so a disk's list and its length are
+/// one run of memory. A longer list lives in a spill table of wider rows,
+/// the inline row holding the spill row's index; a list moves there when
+/// it outgrows the inline row and back when it shrinks into it, keeping
+/// its order. Large systems take rows of 7 (32 bytes: 0.7% of the lists
+/// spill at N = 10⁶, where the mean is 3.7), half the memory of rows wide
+/// enough for every list; small ones, whose table sits in cache anyway,
+/// rows of 15 (64 bytes), which no list outgrows in steady state (in the
+/// paper's box, 4.6 neighbours on average, 14% of the lists have more than
+/// 7, and spilling them cost about 5% of the speed).
 #[derive(Clone, Debug)]
 pub struct NeighborTable {
-    stride: usize,
     items: Vec<u32>,
+    /// Spilled lists, `spill_stride` u32 each (only the first `length`
+    /// are entries; the length stays in the inline row).
+    spill: Vec<u32>,
+    spill_stride: usize,
+    /// Spill rows not in use.
+    free_spill: Vec<u32>,
+    /// Neighbours an inline row holds (its stride is one more).
+    inline: usize,
 }
 
+/// Disks from which the inline rows are 32 bytes, not 64.
+const NARROW_ROWS_FROM: usize = 50_000;
+
 impl NeighborTable {
-    pub fn new(n: usize, stride: usize) -> Self {
-        NeighborTable { stride, items: vec![0; n * stride] }
+    /// Lists for n disks, with inline rows of 7 or (below
+    /// `NARROW_ROWS_FROM` disks) 15 neighbours.
+    pub fn new(n: usize) -> Self {
+        NeighborTable::with_inline(n, if n >= NARROW_ROWS_FROM { 7 } else { 15 })
     }
 
-    /// Number of disks.
-    fn len(&self) -> usize {
-        self.items.len() / self.stride
+    /// Lists whose inline rows hold `inline` neighbours.
+    pub fn with_inline(n: usize, inline: usize) -> Self {
+        NeighborTable {
+            items: vec![0; n * (inline + 1)],
+            spill: Vec::new(),
+            spill_stride: 2 * (inline + 1),
+            free_spill: Vec::new(),
+            inline,
+        }
     }
 
     /// Renames every disk: row `new` is old row `order[new]`, its entries
-    /// renamed by `new_index`; in place.
+    /// renamed by `new_index`; in place (a spilled list keeps its spill
+    /// row).
     pub fn renumber(&mut self, order: &[u32], new_index: &[u32]) {
         let mut done = vec![0u64; order.len().div_ceil(64)];
-        crate::state::permute_rows_in_place(&mut self.items, self.stride, order, &mut done);
-        for row in self.items.chunks_exact_mut(self.stride) {
-            let len = row[0] as usize;
-            for j in &mut row[1..1 + len] {
+        crate::state::permute_rows_in_place(&mut self.items, self.inline + 1, order, &mut done);
+        for i in 0..order.len() {
+            for j in self.row_mut(i) {
                 *j = new_index[*j as usize];
             }
         }
@@ -200,64 +225,125 @@ impl NeighborTable {
 
     #[inline(always)]
     pub fn of(&self, i: usize) -> &[u32] {
-        let start = i * self.stride;
+        let start = i * (self.inline + 1);
         let len = self.items[start] as usize;
-        &self.items[start + 1..start + 1 + len]
+        if len <= self.inline {
+            &self.items[start + 1..start + 1 + len]
+        } else {
+            let at = self.items[start + 1] as usize * self.spill_stride;
+            &self.spill[at..at + len]
+        }
+    }
+
+    #[inline(always)]
+    fn row_mut(&mut self, i: usize) -> &mut [u32] {
+        let start = i * (self.inline + 1);
+        let len = self.items[start] as usize;
+        if len <= self.inline {
+            &mut self.items[start + 1..start + 1 + len]
+        } else {
+            let at = self.items[start + 1] as usize * self.spill_stride;
+            &mut self.spill[at..at + len]
+        }
     }
 
     #[inline]
     pub fn push(&mut self, i: usize, j: u32) {
-        if self.items[i * self.stride] as usize + 1 == self.stride {
-            self.grow();
-        }
-        let start = i * self.stride;
+        let start = i * (self.inline + 1);
         let len = self.items[start] as usize;
-        self.items[start + 1 + len] = j;
+        if len < self.inline {
+            self.items[start + 1 + len] = j;
+        } else {
+            if len == self.inline {
+                self.spill_row(i);
+            } else if len == self.spill_stride {
+                self.grow_spill();
+            }
+            let at = self.items[start + 1] as usize * self.spill_stride;
+            self.spill[at + len] = j;
+        }
         self.items[start] += 1;
     }
 
     /// Makes `row` disk i's whole list (the other disks' lists unchanged).
     #[inline]
     pub fn set_row(&mut self, i: usize, row: &[u32]) {
-        while row.len() + 1 > self.stride {
-            self.grow();
+        let start = i * (self.inline + 1);
+        let spilled = self.items[start] as usize > self.inline;
+        if row.len() <= self.inline {
+            if spilled {
+                self.free_spill.push(self.items[start + 1]);
+            }
+            self.items[start + 1..start + 1 + row.len()].copy_from_slice(row);
+        } else {
+            if !spilled {
+                self.items[start + 1] = self.take_spill_row();
+            }
+            while row.len() > self.spill_stride {
+                self.grow_spill();
+            }
+            let at = self.items[start + 1] as usize * self.spill_stride;
+            self.spill[at..at + row.len()].copy_from_slice(row);
         }
-        let start = i * self.stride;
         self.items[start] = row.len() as u32;
-        self.items[start + 1..start + 1 + row.len()].copy_from_slice(row);
     }
 
-    /// Removes j from i's list (order not kept).
+    /// Removes j from i's list (the last entry takes its place).
     #[inline]
     pub fn remove(&mut self, i: usize, j: u32) {
-        let start = i * self.stride;
-        let len = self.items[start] as usize;
-        let list = &mut self.items[start + 1..start + 1 + len];
+        let list = self.row_mut(i);
+        let len = list.len();
         let mut pos = usize::MAX;
         for (k, &item) in list.iter().enumerate() {
             pos = if item == j { k } else { pos };
         }
         if pos != usize::MAX {
             list[pos] = list[len - 1];
+            let start = i * (self.inline + 1);
+            if len == self.inline + 1 {
+                // back into the inline row, in the same order
+                let slot = self.items[start + 1];
+                let at = slot as usize * self.spill_stride;
+                self.items[start + 1..start + 1 + self.inline].copy_from_slice(&self.spill[at..at + self.inline]);
+                self.free_spill.push(slot);
+            }
             self.items[start] -= 1;
         }
     }
 
-    fn grow(&mut self) {
-        let n = self.len();
-        let stride = self.stride * 2;
-        let mut items = vec![0; n * stride];
-        for i in 0..n {
-            items[i * stride..i * stride + self.stride]
-                .copy_from_slice(&self.items[i * self.stride..(i + 1) * self.stride]);
+    /// Moves a full inline row into a spill row.
+    fn spill_row(&mut self, i: usize) {
+        let start = i * (self.inline + 1);
+        let slot = self.take_spill_row();
+        let at = slot as usize * self.spill_stride;
+        self.spill[at..at + self.inline].copy_from_slice(&self.items[start + 1..start + 1 + self.inline]);
+        self.items[start + 1] = slot;
+    }
+
+    fn take_spill_row(&mut self) -> u32 {
+        self.free_spill.pop().unwrap_or_else(|| {
+            let slot = self.spill.len() / self.spill_stride;
+            self.spill.resize(self.spill.len() + self.spill_stride, 0);
+            slot as u32
+        })
+    }
+
+    /// Doubles the width of every spill row (a list longer than any
+    /// before).
+    fn grow_spill(&mut self) {
+        let (old, stride) = (self.spill_stride, 2 * self.spill_stride);
+        let rows = self.spill.len() / old;
+        let mut spill = vec![0; rows * stride];
+        for r in 0..rows {
+            spill[r * stride..r * stride + old].copy_from_slice(&self.spill[r * old..(r + 1) * old]);
         }
-        self.items = items;
-        self.stride = stride;
+        self.spill = spill;
+        self.spill_stride = stride;
     }
 
     /// Bytes the table holds.
     pub fn bytes(&self) -> usize {
-        self.items.len() * 4
+        (self.items.capacity() + self.spill.capacity() + self.free_spill.capacity()) * 4
     }
 }
 
@@ -266,18 +352,71 @@ mod tests {
     use super::*;
 
     #[test]
-    fn table_grows_and_removes() {
-        let mut t = NeighborTable::new(3, 2);
-        for j in 0..5 {
-            t.push(1, j);
+    fn a_list_spills_out_of_its_row_and_back_in_the_same_order() {
+        // against a plain Vec per disk doing the same pushes, swap-removes
+        // and whole-row writes: lengths crossing the inline row both ways,
+        // a list outgrowing the spill rows, renumbering
+        let n = 5;
+        let mut t = NeighborTable::with_inline(n, 7);
+        let mut want: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut state = 7u64;
+        let mut rand = |m: u64| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (state >> 33) % m
+        };
+        let mut longest = 0;
+        for step in 0..20_000 {
+            let i = rand(n as u64) as usize;
+            match rand(10) {
+                0..=4 => {
+                    let j = rand(1000) as u32;
+                    t.push(i, j);
+                    want[i].push(j);
+                }
+                5..=7 if !want[i].is_empty() => {
+                    let j = want[i][rand(want[i].len() as u64) as usize];
+                    t.remove(i, j);
+                    let pos = want[i].iter().rposition(|&k| k == j).unwrap();
+                    let last = want[i].pop().unwrap();
+                    if pos < want[i].len() {
+                        want[i][pos] = last;
+                    }
+                }
+                8 => {
+                    let row: Vec<u32> = (0..rand(12)).map(|_| rand(1000) as u32).collect();
+                    t.set_row(i, &row);
+                    want[i] = row;
+                }
+                _ => {}
+            }
+            if step == 10_000 {
+                // one very long list: the spill rows widen
+                for j in 0..70 {
+                    t.push(0, j);
+                    want[0].push(j);
+                }
+            }
+            longest = longest.max(want[i].len());
+            for (k, row) in want.iter().enumerate() {
+                assert_eq!(t.of(k), &row[..], "step {step}, disk {k}");
+            }
         }
-        t.push(0, 9);
-        assert_eq!(t.of(1).len(), 5);
-        assert_eq!(t.of(0), &[9]);
-        t.remove(1, 2);
-        let mut l = t.of(1).to_vec();
-        l.sort();
-        assert_eq!(l, vec![0, 1, 3, 4]);
+        assert!(longest > 70 && t.spill_stride > 70);
+        // renumbering renames and moves rows, spilled or not
+        let order = [3u32, 0, 4, 1, 2];
+        let mut new_index = [0u32; 5];
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old as usize] = new as u32;
+        }
+        let renamed: Vec<Vec<u32>> = want.iter().map(|r| r.iter().map(|&j| j % 5).collect()).collect();
+        for (i, row) in renamed.iter().enumerate() {
+            t.set_row(i, row);
+        }
+        t.renumber(&order, &new_index);
+        for (new, &old) in order.iter().enumerate() {
+            let expect: Vec<u32> = renamed[old as usize].iter().map(|&j| new_index[j as usize]).collect();
+            assert_eq!(t.of(new), &expect[..]);
+        }
     }
 
     #[test]

@@ -163,29 +163,48 @@ impl<K: ParticleKind> Simulation<K> {
     /// The trajectory does not depend on the numbering.
     pub(crate) fn renumber_spatially(&mut self) {
         let n = self.n();
-        let nx = self.grid.cells().0;
-        let keys: Vec<u64> = (0..n)
-            .map(|i| {
-                let cell = self.shell_cell(self.shell_centre(i));
-                morton((cell % nx) as u32, (cell / nx) as u32)
-            })
-            .collect();
-        let mut order: Vec<u32> = (0..n as u32).collect();
-        order.sort_unstable_by_key(|&i| (keys[i as usize], i));
-        self.renumber(&order);
+        let (nx, ny) = self.grid.cells();
+        // keys of 32 bits: cell coordinates of 16 bits each (a grid more
+        // than 65536 cells across is coarsened for the key alone)
+        let shift = (usize::BITS - (nx.max(ny) - 1).leading_zeros()).saturating_sub(16);
+        // one buffer of 2N u32 (8 bytes a disk at the peak): sorted as
+        // (key, index) pairs, then reused as the order and its inverse
+        let mut buf = vec![0u32; 2 * n];
+        let (pairs, _) = buf.as_chunks_mut::<2>();
+        for (i, pair) in pairs.iter_mut().enumerate() {
+            let cell = self.shell_cell(self.shell_centre(i));
+            *pair = [morton(((cell % nx) >> shift) as u32, ((cell / nx) >> shift) as u32) as u32, i as u32];
+        }
+        pairs.sort_unstable();
+        // the indices, in order, into the first half (read ahead of the
+        // writes), and the inverse permutation into the second
+        for k in 0..n {
+            buf[k] = buf[2 * k + 1];
+        }
+        let (order, new_index) = buf.split_at_mut(n);
+        for (new, &old) in order.iter().enumerate() {
+            new_index[old as usize] = new as u32;
+        }
+        self.renumber_as(order, new_index);
     }
 
     /// Renumbers the disks: new disk k is old disk `order[k]`. The ground
     /// state is permuted as one set; the derived indexes are renamed or
     /// rebuilt.
+    #[cfg(test)]
     pub(crate) fn renumber(&mut self, order: &[u32]) {
-        let n = self.n();
-        let mut new_index = vec![0u32; n];
+        let mut new_index = vec![0u32; self.n()];
         for (new, &old) in order.iter().enumerate() {
             new_index[old as usize] = new as u32;
         }
-        self.state.disks.permute(order, &new_index);
-        self.neighbors.renumber(order, &new_index);
+        self.renumber_as(order, &new_index);
+    }
+
+    /// The same, given the inverse permutation too (`new_index[order[k]] = k`).
+    fn renumber_as(&mut self, order: &[u32], new_index: &[u32]) {
+        let n = self.n();
+        self.state.disks.permute(order, new_index);
+        self.neighbors.renumber(order, new_index);
         self.grid.clear();
         for i in 0..n {
             let cell = self.shell_cell(self.shell_centre(i));

@@ -180,7 +180,7 @@ impl<K: ParticleKind> Simulation<K> {
         for i in 0..n {
             sim.predict(i);
         }
-        sim.calendar.rebuild();
+        sim.calendar.rebuild(&sim.state.disks.events[..]);
         sim.state.initial_energy = sim.total_energy();
         sim
     }
@@ -225,7 +225,7 @@ impl<K: ParticleKind> Simulation<K> {
             moving_wall: params.bottom.reach() > 0.0 || params.top.reach() > 0.0,
             calendar: Calendar::new(n),
             grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
-            neighbors: NeighborTable::new(n, 16),
+            neighbors: NeighborTable::new(n),
             old_neighbors: Vec::with_capacity(64),
             new_neighbors: Vec::with_capacity(64),
             state,
@@ -490,7 +490,7 @@ impl<K: ParticleKind> Simulation<K> {
                 self.renumber_spatially();
                 self.state.next_renumbering = self.state.counters.events + RENUMBER_EVERY * self.n() as u64;
             }
-            let (t, i) = self.calendar.peek_next();
+            let (t, i) = self.calendar.peek_next(&self.state.disks.events[..]);
             if let Stop::Time(t_stop) = stop
                 && t > t_stop
             {
@@ -747,8 +747,7 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// A fresh calendar holding every disk's earliest candidate event.
     pub(crate) fn schedule_all(&mut self) {
-        let events = &self.state.disks.events;
-        self.calendar.reset(|i| events[i].earliest());
+        self.calendar.rebuild(&self.state.disks.events[..]);
     }
 
     /// The next wall hit: bottom and top by their kinds' roots, sides
