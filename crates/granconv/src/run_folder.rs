@@ -10,7 +10,7 @@
 
 use crate::error::Error;
 use crate::io::config::{Config, SnapshotFormat, SnapshotPrecision};
-use crate::io::output::{OutputDir, write_atomic};
+use crate::io::output::{OutputDir, write_atomic, write_atomic_with};
 use crate::run::{Hooks, JobError, Progress, RunResult, RunState, SnapshotSink, Start, Summary, execute_start};
 use granconv_engine::boundary::SideWalls;
 use std::io::{BufWriter, Write};
@@ -293,7 +293,9 @@ pub fn run_job(job: Job, interrupt: &AtomicBool, progress: &mut dyn FnMut(Progre
     // a second copy of the state would cost about 100 bytes a disk)
     let mut last_state: Option<Checkpointed> = None;
     let mut save = |state: &RunState<'_>| -> std::io::Result<()> {
-        write_atomic(&checkpoint_path, &crate::io::checkpoint::encode(state)).map_err(std::io::Error::other)?;
+        // streamed into the file: no encoded copy of the state in memory
+        write_atomic_with(&checkpoint_path, |file| crate::io::checkpoint::write_to(state, file))
+            .map_err(std::io::Error::other)?;
         last_state = Some(Checkpointed::of(state));
         Ok(())
     };

@@ -7,6 +7,7 @@
 //! a truncated or a corrupted one is refused with a message, never half-read.
 
 use crate::run::RunState;
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"GRANCKPT";
@@ -36,20 +37,50 @@ pub enum CheckpointError {
     Decode { path: String, message: String },
 }
 
-/// The checkpoint file's bytes. The payload is encoded straight after a
-/// header whose length and checksum are filled in afterwards, so the state
-/// is held once more in memory (its encoding), not twice.
+/// Writes the checkpoint to `out`: the header with a blank length and
+/// checksum, the payload streamed through the checksum (so the state is
+/// not held a second time in memory, as its encoding: about 80 bytes a
+/// disk), then the length and checksum written into the header.
+pub fn write_to<W: Write + Seek>(state: &RunState<'_>, mut out: W) -> std::io::Result<()> {
+    let mut header = [0u8; HEADER];
+    header[..8].copy_from_slice(MAGIC);
+    header[8..12].copy_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.write_all(&header)?;
+    // buffered above the checksum, so that it hashes whole blocks
+    let sum = Checksummed { inner: &mut out, hasher: crc32fast::Hasher::new(), length: 0 };
+    let payload = postcard::to_io(state, BufWriter::with_capacity(1 << 16, sum)).map_err(std::io::Error::other)?;
+    let sum = payload.into_inner().map_err(|e| e.into_error())?;
+    let (length, crc) = (sum.length, sum.hasher.finalize());
+    out.seek(SeekFrom::Start(12))?;
+    out.write_all(&length.to_le_bytes())?;
+    out.write_all(&crc.to_le_bytes())?;
+    out.flush()
+}
+
+/// A writer that passes bytes on, counting them and hashing them.
+struct Checksummed<W> {
+    inner: W,
+    hasher: crc32fast::Hasher,
+    length: u64,
+}
+
+impl<W: Write> Write for Checksummed<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.hasher.update(&buf[..n]);
+        self.length += n as u64;
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// The checkpoint file's bytes (what [`write_to`] writes).
 pub fn encode(state: &RunState<'_>) -> Vec<u8> {
-    let mut out = Vec::with_capacity(HEADER);
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
-    out.resize(HEADER, 0);
-    let mut out = postcard::to_extend(state, out).expect("a run state always serializes");
-    let length = (out.len() - HEADER) as u64;
-    let crc = crc32fast::hash(&out[HEADER..]);
-    out[12..20].copy_from_slice(&length.to_le_bytes());
-    out[20..24].copy_from_slice(&crc.to_le_bytes());
-    out
+    let mut out = std::io::Cursor::new(Vec::new());
+    write_to(state, &mut out).expect("writing to memory cannot fail");
+    out.into_inner()
 }
 
 pub fn decode(bytes: &[u8], path: &str) -> Result<RunState<'static>, CheckpointError> {

@@ -126,10 +126,20 @@ pub fn set_readable(file: &std::fs::File) -> std::io::Result<()> {
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    write_atomic_with(path, |file| file.write_all(bytes))
+}
+
+/// Writes `path` atomically with `write`, which gets the new file (a
+/// temporary one in the same folder, renamed over `path` once it is
+/// written and synced; removed if `write` fails).
+pub fn write_atomic_with(
+    path: &Path,
+    write: impl FnOnce(&mut std::fs::File) -> std::io::Result<()>,
+) -> Result<(), OutputError> {
     let err = |source| OutputError::Write { path: path.to_path_buf(), source };
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(err)?;
-    tmp.write_all(bytes).map_err(err)?;
+    write(tmp.as_file_mut()).map_err(err)?;
     // temporary files are private (0600); results are for sharing
     set_readable(tmp.as_file()).map_err(err)?;
     tmp.as_file().sync_all().map_err(err)?;
