@@ -39,6 +39,15 @@ pub trait EventTimes {
     fn time(&self, particle: usize) -> f64;
     /// Number of particles.
     fn count(&self) -> usize;
+    /// Called for each entry found live as its bucket is served, a few
+    /// events before it is handled: a chance to start loading what its
+    /// event will read (by default, nothing).
+    #[inline(always)]
+    fn prefetch(&self, _particle: usize) {}
+    /// Called with the particle whose event probably comes next, one event
+    /// ahead (by default, nothing).
+    #[inline(always)]
+    fn prefetch_next(&self, _particle: usize) {}
 }
 
 impl EventTimes for [f64] {
@@ -211,6 +220,17 @@ impl Calendar {
         loop {
             while let Some(&Reverse(top)) = self.heap.peek() {
                 if times.time(top.particle as usize).to_bits() == top.time_bits {
+                    // the event after this one is, unless a new one comes
+                    // first, the earlier of the top's two children
+                    let h = self.heap.as_slice();
+                    let next = match (h.get(1), h.get(2)) {
+                        (Some(a), Some(b)) => Some(a.max(b)),
+                        (a, None) => a,
+                        (None, b) => b,
+                    };
+                    if let Some(Reverse(e)) = next {
+                        times.prefetch_next(e.particle as usize);
+                    }
                     return (f64::from_bits(top.time_bits), top.particle as usize);
                 }
                 self.heap.pop();
@@ -246,6 +266,7 @@ impl Calendar {
                 self.drain_list(head, |cal, p| {
                     let t = times.time(p as usize);
                     if t.is_finite() && cal.bucket_of(t) == current {
+                        times.prefetch(p as usize);
                         cal.heap.push(Reverse(Entry { time_bits: t.to_bits(), particle: p }));
                     }
                 });

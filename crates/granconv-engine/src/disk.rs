@@ -92,6 +92,74 @@ impl crate::calendar::EventTimes for [EventCache] {
     }
 }
 
+/// What the calendar reads while the engine runs: the event records for
+/// the times, and the disks' records and neighbour rows to prefetch for an
+/// event about to be handled (at N >= 10^5 each is a cache miss, taken in
+/// the shadow of the bucket's other events instead of in the event's own
+/// path).
+pub(crate) struct EventView<'a> {
+    pub events: &'a [EventCache],
+    pub disks: &'a [Disk],
+    pub rows: &'a crate::neighbors::NeighborTable,
+    pub grid: &'a crate::neighbors::ShellGrid,
+    /// false: no prefetching (a small system, in cache anyway).
+    pub on: bool,
+}
+
+impl crate::calendar::EventTimes for EventView<'_> {
+    #[inline(always)]
+    fn time(&self, particle: usize) -> f64 {
+        self.events[particle].earliest()
+    }
+    fn count(&self) -> usize {
+        self.events.len()
+    }
+    #[inline(always)]
+    fn prefetch(&self, particle: usize) {
+        if !self.on {
+            return;
+        }
+        prefetch(&self.disks[particle]);
+        prefetch(self.rows.row_start(particle));
+    }
+    #[inline(always)]
+    fn prefetch_next(&self, particle: usize) {
+        if !self.on {
+            return;
+        }
+        // its record and row were prefetched as its bucket was served: now
+        // its neighbours' records and its partner's record and row
+        for &k in self.rows.of(particle) {
+            prefetch(&self.disks[k as usize]);
+        }
+        let d = &self.disks[particle];
+        let j = d.partner as usize;
+        if j < self.disks.len() {
+            prefetch(&self.disks[j]);
+            prefetch(self.rows.row_start(j));
+        }
+        // a shell exit scans the cells around its new shell, which is next
+        // to the old one
+        let e = &self.events[particle];
+        if e.shell < e.pair && e.shell < e.wall {
+            self.grid.prefetch_around(d.shell[0] as f64, d.shell[1] as f64);
+        }
+    }
+}
+
+/// Asks the processor to start loading the cache line of `r`.
+#[inline(always)]
+pub(crate) fn prefetch<T>(r: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is a hint: it changes no state a program can see
+    // and cannot fault, whatever the address (here a valid reference)
+    unsafe {
+        core::arch::x86_64::_mm_prefetch::<{ core::arch::x86_64::_MM_HINT_T0 }>(r as *const T as *const i8)
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = r;
+}
+
 /// Event codes: what a disk's pending wall event is (and "no partner").
 pub(crate) const EV_BOTTOM: u32 = u32::MAX - 1;
 pub(crate) const EV_TOP: u32 = u32::MAX - 2;

@@ -153,6 +153,20 @@ impl ShellGrid {
         }
     }
 
+    /// Asks for the cache lines of the 3 × 3 block of cells around the
+    /// point (x, y) (clamped into the grid; not wrapped: a hint).
+    #[inline(always)]
+    pub fn prefetch_around(&self, x: f64, y: f64) {
+        let cell = self.cell_at(x, y);
+        let (cx, cy) = (cell % self.nx, cell / self.nx);
+        let stride = self.slots + 1;
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
+        for row in cy.saturating_sub(1)..(cy + 2).min(self.ny) {
+            crate::disk::prefetch(&self.cells[(row * self.nx + x0) * stride]);
+            crate::disk::prefetch(&self.cells[(row * self.nx + x1) * stride + stride - 1]);
+        }
+    }
+
     /// The most disks a 3 × 3 block of cells can hold.
     #[inline(always)]
     pub fn most_around(&self) -> usize {
@@ -233,6 +247,12 @@ impl NeighborTable {
             let at = self.items[start + 1] as usize * self.spill_stride;
             &self.spill[at..at + len]
         }
+    }
+
+    /// The first cell of disk i's inline row (its length).
+    #[inline(always)]
+    pub fn row_start(&self, i: usize) -> &u32 {
+        &self.items[i * (self.inline + 1)]
     }
 
     #[inline(always)]

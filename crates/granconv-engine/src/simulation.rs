@@ -23,7 +23,8 @@ use crate::boundary::{HorizontalWall, Side, SideWalls, Wall};
 use crate::calendar::Calendar;
 use crate::collision::{Contact, normal_impulse, reduced_mass, tangential_impulse};
 use crate::disk::{
-    Disk, DiskState, EV_BOTTOM, EV_LEFT, EV_NONE, EV_RECHECK, EV_RIGHT, EV_TOP, EventCache, PX_UNIT, px_to_fixed,
+    Disk, DiskState, EV_BOTTOM, EV_LEFT, EV_NONE, EV_RECHECK, EV_RIGHT, EV_TOP, EventCache, EventView, PX_UNIT,
+    px_to_fixed,
 };
 use crate::flight::{pair_collision_candidate, time_to_leave_linear};
 use crate::init::{self, InitError};
@@ -80,6 +81,11 @@ pub enum RunError {
     NoEvents(f64),
 }
 
+/// Disks from which the calendar prefetches what the next events read
+/// (below, the engine's data sit in the L2 cache and the prefetches cost
+/// about 3% at N = 2300).
+pub(crate) const PREFETCH_FROM: usize = 10_000;
+
 /// Events per disk between two renumberings of the disks in space order.
 pub(crate) const RENUMBER_EVERY: u64 = 50;
 
@@ -101,6 +107,9 @@ pub struct Simulation<K: ParticleKind = Monodisperse> {
     pub(crate) periodic: bool,
     /// Whether a horizontal wall moves (it may ask to look again).
     pub(crate) moving_wall: bool,
+    /// Whether the calendar prefetches the next events' data (only where
+    /// it does not sit in cache anyway: `PREFETCH_FROM` disks and more).
+    pub(crate) prefetch: bool,
 }
 
 impl Simulation<Monodisperse> {
@@ -223,6 +232,7 @@ impl<K: ParticleKind> Simulation<K> {
             half_g: 0.5 * params.gravity,
             periodic,
             moving_wall: params.bottom.reach() > 0.0 || params.top.reach() > 0.0,
+            prefetch: n >= PREFETCH_FROM,
             calendar: Calendar::new(n),
             grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
             neighbors: NeighborTable::new(n),
@@ -490,7 +500,14 @@ impl<K: ParticleKind> Simulation<K> {
                 self.renumber_spatially();
                 self.state.next_renumbering = self.state.counters.events + RENUMBER_EVERY * self.n() as u64;
             }
-            let (t, i) = self.calendar.peek_next(&self.state.disks.events[..]);
+            let view = EventView {
+                events: &self.state.disks.events,
+                disks: &self.state.disks.disks,
+                rows: &self.neighbors,
+                grid: &self.grid,
+                on: self.prefetch,
+            };
+            let (t, i) = self.calendar.peek_next(&view);
             if let Stop::Time(t_stop) = stop
                 && t > t_stop
             {
