@@ -281,7 +281,7 @@ fn a_run_too_large_for_the_memory_limit_is_refused_and_leaves_nothing() {
     let r = cmd.output().unwrap();
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("`system.n` = 60000000 needs about 22.38"), "{stderr}");
+    assert!(stderr.contains("`system.n` = 60000000 needs about 16.80"), "{stderr}");
     assert!(stderr.contains("ulimit -v") || stderr.contains("available memory"), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
     assert!(!out.exists(), "nothing left behind");

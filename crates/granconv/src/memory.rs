@@ -4,23 +4,24 @@
 //! aborting half-way and leaving a folder behind.
 //!
 //! The estimate is measured, not derived: the maximum resident size of
-//! `granconv run` grows by 369 bytes per disk (N = 10⁵: 44.7 MiB, N = 4 ×
-//! 10⁵: 152.8 MiB, `/usr/bin/time -f %M granconv run --set system.n=N --set
-//! run.cycles=1 --set run.warmup_cycles=0 --set run.cycle=2 --no-plots`),
-//! on top of about 9 MB; the engine itself holds about 270 bytes a disk,
-//! the rest is the checkpoint's encoding of the state (written straight
-//! from the engine's, without a copy of the disks). Since the calendar's
-//! entries shrank (b4ad067) the engine holds about 260 and a run at
-//! N = 10⁷ peaks at 343 bytes a disk (3.43 GB). It is rounded up to 400
-//! bytes per disk and 32 MB, plus the per-window fields kept for the
-//! outputs.
+//! `granconv run` (`/usr/bin/time -f %M granconv run --set system.n=N --set
+//! run.cycles=1 --set run.warmup_cycles=0 --set run.cycle=2 --no-plots`) is
+//! 27.3 MiB at N = 10⁵, 92.0 MiB at 4 × 10⁵ (226 bytes a disk between
+//! them), 227 bytes a disk at N = 10⁶ and 213 at N = 10⁷ (2.08 GB) since the
+//! engine's memory was cut and checkpoints are streamed into their file
+//! (1f2d634; 349 and 343 before), on top of about 5 MB: the engine holds
+//! about 190 bytes a disk, the rest is the measurements' per-disk work
+//! and the allocator's slack. It is rounded up to 300 bytes per disk (a
+//! mixture's per-disk grains, the spins of rough disks and the TC model's
+//! collision times add up to 40) and 32 MB, plus the per-window fields
+//! kept for the outputs.
 
 use crate::error::Error;
 use crate::io::config::Config;
 
-/// Bytes per disk (measured 369, 343 since b4ad067; rounded up).
-pub const BYTES_PER_DISK: u64 = 400;
-/// Bytes that do not grow with N (measured about 9 MB, rounded up).
+/// Bytes per disk (measured 227 at N = 10⁶, 213 at 10⁷; rounded up).
+pub const BYTES_PER_DISK: u64 = 300;
+/// Bytes that do not grow with N (measured about 5 MB, rounded up).
 pub const FIXED_BYTES: u64 = 32 << 20;
 
 /// The memory a run of `config` needs, in bytes.
@@ -101,8 +102,8 @@ mod tests {
         let c = |n: i64| Config::from_toml("", "t", &[format!("system.n={n}")]).unwrap();
         let (a, b) = (estimate(&c(100_000)), estimate(&c(400_000)));
         assert_eq!(b - a, 300_000 * BYTES_PER_DISK);
-        // above the measured resident sizes (44.7 MiB and 152.8 MiB)
-        assert!(a > 45 << 20 && b > 153 << 20, "{a} {b}");
+        // above the measured resident sizes (27.3 MiB and 92.0 MiB)
+        assert!(a > 28 << 20 && b > 93 << 20, "{a} {b}");
         assert!(available().is_some(), "/proc/meminfo is readable on Linux");
         assert!(check(&c(2300)).is_ok());
     }

@@ -522,7 +522,7 @@ mod tests {
         let mb = slurm::memory_request_mb(&p);
         let largest = crate::memory::estimate(&p.runs[1].config);
         assert!(mb * (1 << 20) >= largest * 5 / 4 && mb * (1 << 20) < largest * 5 / 4 + (1 << 20), "{mb}");
-        assert!(mb > 500, "a million disks need about 0.55 GB with the margin: {mb}");
+        assert!(mb > 350, "a million disks need about 0.42 GB with the margin: {mb}");
     }
 
     #[test]
