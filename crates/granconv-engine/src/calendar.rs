@@ -73,8 +73,8 @@ const CHUNK: usize = 6;
 /// `NIL`), the newest first, so serving a bucket reads half a line per six
 /// entries instead of chasing a pointer per entry. A ring entry is the
 /// particle alone: whether it is live (its particle's time falls in the
-/// bucket) and when it is due are read from `times` as the bucket is
-/// served, a read the liveness check needs anyway.
+/// bucket) and when it is due are read through [`EventTimes`] as the
+/// bucket is served, a read the liveness check needs anyway.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
 struct Chunk {

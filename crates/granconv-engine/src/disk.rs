@@ -4,6 +4,7 @@
 //! engine moves a disk only when an event involves it. Everything an event
 //! needs of a disk sits in one 64-byte cache line.
 
+use crate::calendar::EventTimes;
 use serde::{Deserialize, Serialize};
 
 /// Fixed-point scale of x momenta: 2⁴⁴ units per unit momentum (m σ / τ).
@@ -82,7 +83,7 @@ impl EventCache {
 }
 
 /// The calendar reads a disk's event time as the earliest of its three.
-impl crate::calendar::EventTimes for [EventCache] {
+impl EventTimes for [EventCache] {
     #[inline(always)]
     fn time(&self, particle: usize) -> f64 {
         self[particle].earliest()
@@ -106,13 +107,13 @@ pub(crate) struct EventView<'a> {
     pub on: bool,
 }
 
-impl crate::calendar::EventTimes for EventView<'_> {
+impl EventTimes for EventView<'_> {
     #[inline(always)]
     fn time(&self, particle: usize) -> f64 {
-        self.events[particle].earliest()
+        self.events.time(particle)
     }
     fn count(&self) -> usize {
-        self.events.len()
+        self.events.count()
     }
     #[inline(always)]
     fn prefetch(&self, particle: usize) {

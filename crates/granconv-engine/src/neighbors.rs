@@ -237,39 +237,46 @@ impl NeighborTable {
         }
     }
 
+    /// Where disk i's inline row starts in `items` (its length).
     #[inline(always)]
-    pub fn of(&self, i: usize) -> &[u32] {
-        let start = i * (self.inline + 1);
+    fn head(&self, i: usize) -> usize {
+        i * (self.inline + 1)
+    }
+
+    /// Where disk i's list is: whether in a spill row, its first entry's
+    /// index (in `spill` or `items`) and its length.
+    #[inline(always)]
+    fn locate(&self, i: usize) -> (bool, usize, usize) {
+        let start = self.head(i);
         let len = self.items[start] as usize;
         if len <= self.inline {
-            &self.items[start + 1..start + 1 + len]
+            (false, start + 1, len)
         } else {
-            let at = self.items[start + 1] as usize * self.spill_stride;
-            &self.spill[at..at + len]
+            (true, self.items[start + 1] as usize * self.spill_stride, len)
         }
+    }
+
+    #[inline(always)]
+    pub fn of(&self, i: usize) -> &[u32] {
+        let (spilled, at, len) = self.locate(i);
+        if spilled { &self.spill[at..at + len] } else { &self.items[at..at + len] }
     }
 
     /// The first cell of disk i's inline row (its length).
     #[inline(always)]
     pub fn row_start(&self, i: usize) -> &u32 {
-        &self.items[i * (self.inline + 1)]
+        &self.items[self.head(i)]
     }
 
     #[inline(always)]
     fn row_mut(&mut self, i: usize) -> &mut [u32] {
-        let start = i * (self.inline + 1);
-        let len = self.items[start] as usize;
-        if len <= self.inline {
-            &mut self.items[start + 1..start + 1 + len]
-        } else {
-            let at = self.items[start + 1] as usize * self.spill_stride;
-            &mut self.spill[at..at + len]
-        }
+        let (spilled, at, len) = self.locate(i);
+        if spilled { &mut self.spill[at..at + len] } else { &mut self.items[at..at + len] }
     }
 
     #[inline]
     pub fn push(&mut self, i: usize, j: u32) {
-        let start = i * (self.inline + 1);
+        let start = self.head(i);
         let len = self.items[start] as usize;
         if len < self.inline {
             self.items[start + 1 + len] = j;
@@ -288,7 +295,7 @@ impl NeighborTable {
     /// Makes `row` disk i's whole list (the other disks' lists unchanged).
     #[inline]
     pub fn set_row(&mut self, i: usize, row: &[u32]) {
-        let start = i * (self.inline + 1);
+        let start = self.head(i);
         let spilled = self.items[start] as usize > self.inline;
         if row.len() <= self.inline {
             if spilled {
@@ -319,7 +326,7 @@ impl NeighborTable {
         }
         if pos != usize::MAX {
             list[pos] = list[len - 1];
-            let start = i * (self.inline + 1);
+            let start = self.head(i);
             if len == self.inline + 1 {
                 // back into the inline row, in the same order
                 let slot = self.items[start + 1];
@@ -333,7 +340,7 @@ impl NeighborTable {
 
     /// Moves a full inline row into a spill row.
     fn spill_row(&mut self, i: usize) {
-        let start = i * (self.inline + 1);
+        let start = self.head(i);
         let slot = self.take_spill_row();
         let at = slot as usize * self.spill_stride;
         self.spill[at..at + self.inline].copy_from_slice(&self.items[start + 1..start + 1 + self.inline]);
