@@ -39,15 +39,23 @@ pub trait EventTimes {
     fn time(&self, particle: usize) -> f64;
     /// Number of particles.
     fn count(&self) -> usize;
-    /// Called for each entry found live as its bucket is served, a few
-    /// events before it is handled: a chance to start loading what its
-    /// event will read (by default, nothing).
-    #[inline(always)]
-    fn prefetch(&self, _particle: usize) {}
     /// Called with the particle whose event probably comes next, one event
     /// ahead (by default, nothing).
     #[inline(always)]
     fn prefetch_next(&self, _particle: usize) {}
+    /// Whether the staged hooks below do anything: when false the calendar
+    /// does not walk the coming buckets for them.
+    #[inline(always)]
+    fn prefetching(&self) -> bool {
+        false
+    }
+    /// Stage `STAGE` of the prefetching pipeline for a particle with an
+    /// entry in a coming bucket: stage 1 two buckets ahead of its own, stage
+    /// 2 one bucket ahead, stage 3 as its own bucket starts being served;
+    /// each stage may read the lines the stage before asked for (by
+    /// default, nothing).
+    #[inline(always)]
+    fn prefetch_stage<const STAGE: u8>(&self, _particle: usize) {}
 }
 
 impl EventTimes for [f64] {
@@ -266,11 +274,13 @@ impl Calendar {
                 self.drain_list(head, |cal, p| {
                     let t = times.time(p as usize);
                     if t.is_finite() && cal.bucket_of(t) == current {
-                        times.prefetch(p as usize);
                         cal.heap.push(Reverse(Entry { time_bits: t.to_bits(), particle: p }));
                     }
                 });
                 if !self.heap.is_empty() {
+                    if times.prefetching() {
+                        self.prefetch_ahead(times);
+                    }
                     return true;
                 }
             }
@@ -286,6 +296,55 @@ impl Calendar {
         }
         self.rebuild(times);
         true
+    }
+
+    /// The prefetching pipeline, run as a bucket starts being served (a
+    /// bucket's events take microseconds at N = 10^6, a miss about a tenth
+    /// of one): stage 3 for this bucket's live entries, stage 2 for the
+    /// next bucket's, stage 1 for all entries of the one after, and the
+    /// first chunk of the one after that, so that walking it then does not
+    /// miss. Entries added later are not covered; the heap's next event
+    /// still gets [`EventTimes::prefetch_next`].
+    #[inline(never)]
+    fn prefetch_ahead<T: EventTimes + ?Sized>(&self, times: &T) {
+        for &Reverse(e) in self.heap.iter() {
+            times.prefetch_stage::<3>(e.particle as usize);
+        }
+        let next = self.current + 1;
+        self.for_each_in(next, |p| {
+            let t = times.time(p as usize);
+            if t.is_finite() && self.bucket_of(t) == next {
+                times.prefetch_stage::<2>(p as usize);
+            }
+        });
+        self.for_each_in(next + 1, |p| times.prefetch_stage::<1>(p as usize));
+        if let Some(slot) = self.slot_in_ring(next + 2) {
+            let head = self.heads[slot];
+            if head != NIL {
+                crate::disk::prefetch(&self.pool[head as usize]);
+            }
+        }
+    }
+
+    /// The ring slot of bucket b, if the ring holds it.
+    #[inline(always)]
+    fn slot_in_ring(&self, b: u64) -> Option<usize> {
+        let nb = self.heads.len() as u64;
+        (b >= self.base && b < self.base + nb).then_some((b & (nb - 1)) as usize)
+    }
+
+    /// Calls `f` with each entry of bucket b (live or not), leaving it there.
+    #[inline(always)]
+    fn for_each_in(&self, b: u64, mut f: impl FnMut(u32)) {
+        let Some(slot) = self.slot_in_ring(b) else { return };
+        let mut k = self.heads[slot];
+        while k != NIL {
+            let c = &self.pool[k as usize];
+            for &p in &c.particle[..c.len as usize] {
+                f(p);
+            }
+            k = c.next;
+        }
     }
 
     /// Moves the overflow entries that now fall inside the ring. An entry
@@ -456,6 +515,65 @@ mod tests {
             cal.set(i, f64::INFINITY);
         }
         assert_eq!(served, vec![(3.0, 1), (3.0 + 0.4 * width, 0)]);
+    }
+
+    /// Times that log the prefetching pipeline's calls.
+    struct Logged {
+        times: Vec<f64>,
+        log: std::cell::RefCell<Vec<(u8, u32)>>,
+    }
+
+    impl EventTimes for Logged {
+        fn time(&self, particle: usize) -> f64 {
+            self.times[particle]
+        }
+        fn count(&self) -> usize {
+            self.times.len()
+        }
+        fn prefetching(&self) -> bool {
+            true
+        }
+        fn prefetch_stage<const STAGE: u8>(&self, particle: usize) {
+            self.log.borrow_mut().push((STAGE, particle as u32));
+        }
+    }
+
+    #[test]
+    fn each_event_gets_the_three_prefetch_stages_in_order_before_it_is_served() {
+        // 400 particles spread evenly over time, each served once: every one
+        // past the first buckets must have had stage 1, then 2, then 3, in
+        // that order and before it was served; stage 3 only for the bucket
+        // being served, stage 2 only for live entries of the next
+        let n = 400;
+        let mut t = Logged { times: (0..n).map(|k| 1.0 + 0.37 * k as f64).collect(), log: Default::default() };
+        let mut cal = Calendar::new(n);
+        cal.rebuild(&t);
+        let (mut served, mut history) = (0, vec![]);
+        loop {
+            let (time, p) = cal.peek_next(&t);
+            if !time.is_finite() {
+                break;
+            }
+            let bucket = cal.bucket_of(time);
+            let log = std::mem::take(&mut *t.log.borrow_mut());
+            for (stage, q) in log {
+                let b = cal.bucket_of(t.times[q as usize]);
+                match stage {
+                    3 => assert_eq!(b, cal.current, "stage 3 for particle {q}"),
+                    2 => assert_eq!(b, cal.current + 1, "stage 2 for particle {q}"),
+                    _ => assert_eq!(stage, 1),
+                }
+                history.push((stage, q));
+            }
+            let mine: Vec<u8> = history.iter().filter(|e| e.1 == p as u32).map(|e| e.0).collect();
+            if bucket >= cal.base + 3 {
+                assert_eq!(mine, vec![1, 2, 3], "particle {p}, served at {time}");
+            }
+            served += 1;
+            t.times[p] = f64::INFINITY;
+            cal.set(p, f64::INFINITY);
+        }
+        assert_eq!(served, n);
     }
 
     #[test]

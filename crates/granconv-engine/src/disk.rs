@@ -116,35 +116,60 @@ impl EventTimes for EventView<'_> {
         self.events.count()
     }
     #[inline(always)]
-    fn prefetch(&self, particle: usize) {
-        if !self.on {
-            return;
+    fn prefetching(&self) -> bool {
+        self.on
+    }
+    #[inline(always)]
+    fn prefetch_stage<const STAGE: u8>(&self, particle: usize) {
+        let d = &self.disks[particle];
+        match STAGE {
+            // the lines the event's disk is read from
+            1 => {
+                prefetch(&self.events[particle]);
+                prefetch(d);
+                prefetch(self.rows.row_start(particle));
+            }
+            // (those in cache by now) its neighbours' records, its
+            // partner's record and row, and for a shell exit the grid cells
+            // the rebuild scans
+            2 => {
+                for &k in self.rows.of(particle) {
+                    prefetch(&self.disks[k as usize]);
+                }
+                let j = d.partner as usize;
+                if j < self.disks.len() {
+                    prefetch(&self.disks[j]);
+                    prefetch(self.rows.row_start(j));
+                }
+                let e = &self.events[particle];
+                if e.shell < e.pair && e.shell < e.wall {
+                    self.grid.prefetch_around(d.shell[0] as f64, d.shell[1] as f64);
+                }
+            }
+            // a collision re-predicts its partner over the partner's
+            // neighbours; a rebuild takes itself out of some neighbours' rows
+            _ => {
+                let e = &self.events[particle];
+                let j = d.partner as usize;
+                if e.pair <= e.wall && e.pair <= e.shell && j < self.disks.len() {
+                    for &k in self.rows.of(j) {
+                        prefetch(&self.disks[k as usize]);
+                    }
+                } else if e.shell < e.wall {
+                    for &k in self.rows.of(particle) {
+                        prefetch(self.rows.row_start(k as usize));
+                    }
+                }
+            }
         }
-        prefetch(&self.disks[particle]);
-        prefetch(self.rows.row_start(particle));
     }
     #[inline(always)]
     fn prefetch_next(&self, particle: usize) {
         if !self.on {
             return;
         }
-        // its record and row were prefetched as its bucket was served: now
-        // its neighbours' records and its partner's record and row
-        for &k in self.rows.of(particle) {
-            prefetch(&self.disks[k as usize]);
-        }
-        let d = &self.disks[particle];
-        let j = d.partner as usize;
-        if j < self.disks.len() {
-            prefetch(&self.disks[j]);
-            prefetch(self.rows.row_start(j));
-        }
-        // a shell exit scans the cells around its new shell, which is next
-        // to the old one
-        let e = &self.events[particle];
-        if e.shell < e.pair && e.shell < e.wall {
-            self.grid.prefetch_around(d.shell[0] as f64, d.shell[1] as f64);
-        }
+        // (an event added to the bucket being served missed the pipeline)
+        self.prefetch_stage::<2>(particle);
     }
 }
 

@@ -338,6 +338,32 @@ mod tests {
     }
 
     #[test]
+    fn prefetching_does_not_change_the_trajectory() {
+        // 2 x 10^4 disks: past PREFETCH_FROM, so the calendar runs its
+        // prefetching pipeline over the coming buckets; with it switched off
+        // the same run must come out bit for bit (the hooks only hint)
+        let big = Params { n: 20_000, width: 280.0, height: 280.0, ..params(SideWalls::Periodic) };
+        assert!(big.n >= crate::simulation::PREFETCH_FROM);
+        let mut on = Simulation::new(big.clone()).unwrap();
+        let mut off = Simulation::new(big).unwrap();
+        assert!(on.prefetch);
+        off.prefetch = false;
+        on.run(Stop::PairCollisions(200_000), &mut ()).unwrap();
+        off.run(Stop::PairCollisions(200_000), &mut ()).unwrap();
+        assert!(on.counters().shell_rebuilds > 100_000, "rebuilds happen");
+        assert_eq!(on.time().to_bits(), off.time().to_bits());
+        assert_eq!(on.counters().events, off.counters().events);
+        for i in 0..on.n() {
+            let (a, b) = (on.disk(i), off.disk(i));
+            assert_eq!(
+                (a.x.to_bits(), a.y.to_bits(), a.vy.to_bits(), a.pxq, a.id),
+                (b.x.to_bits(), b.y.to_bits(), b.vy.to_bits(), b.pxq, b.id),
+                "disk {i}"
+            );
+        }
+    }
+
+    #[test]
     fn renumbering_the_disks_does_not_change_the_trajectory() {
         for sides in [SideWalls::Elastic, SideWalls::Periodic] {
             let mut a = Simulation::new(params(sides)).unwrap();
