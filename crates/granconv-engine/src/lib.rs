@@ -43,6 +43,7 @@ pub mod kind;
 pub mod ledger;
 pub mod neighbors;
 pub mod observer;
+mod pages;
 pub mod plate;
 mod shells;
 pub mod simulation;

@@ -173,6 +173,12 @@ impl ShellGrid {
         9 * self.slots
     }
 
+    /// Asks for huge pages under the cells and centres (`pages.rs`).
+    pub(crate) fn advise_huge_pages(&self) {
+        crate::pages::advise_huge(&self.cells);
+        crate::pages::advise_huge(&self.centres);
+    }
+
     /// Bytes the grid holds.
     pub fn bytes(&self) -> usize {
         self.cells.len() * 4 + self.centres.len() * 8
@@ -366,6 +372,11 @@ impl NeighborTable {
         }
         self.spill = spill;
         self.spill_stride = stride;
+    }
+
+    /// Asks for huge pages under the inline rows (`pages.rs`).
+    pub(crate) fn advise_huge_pages(&self) {
+        crate::pages::advise_huge(&self.items);
     }
 
     /// Bytes the table holds.

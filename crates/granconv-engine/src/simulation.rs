@@ -86,6 +86,10 @@ pub enum RunError {
 /// about 3% at N = 2300).
 pub(crate) const PREFETCH_FROM: usize = 10_000;
 
+/// Disks from which the big arrays are put on huge pages (`pages.rs`): at
+/// N = 10^6 that measured 1.06x, at 10^5, where the arrays fit in L3, 0.82x.
+pub(crate) const HUGE_PAGES_FROM: usize = 500_000;
+
 /// Events per disk between two renumberings of the disks in space order.
 pub(crate) const RENUMBER_EVERY: u64 = 50;
 
@@ -191,6 +195,7 @@ impl<K: ParticleKind> Simulation<K> {
         }
         sim.calendar.rebuild(&sim.state.disks.events[..]);
         sim.state.initial_energy = sim.total_energy();
+        sim.advise_huge_pages();
         sim
     }
 
@@ -219,7 +224,23 @@ impl<K: ParticleKind> Simulation<K> {
             sim.insert_shell(i);
         }
         sim.schedule_all();
+        sim.advise_huge_pages();
         Ok(sim)
+    }
+
+    /// From `HUGE_PAGES_FROM` disks, asks for huge pages under the arrays
+    /// an event reads at random (every page of them written by now):
+    /// `pages.rs`. Changes no byte of them. True when the disk records were
+    /// put on huge pages.
+    pub(crate) fn advise_huge_pages(&self) -> bool {
+        if self.n() < HUGE_PAGES_FROM {
+            return false;
+        }
+        let disks = crate::pages::advise_huge(&self.state.disks.disks);
+        crate::pages::advise_huge(&self.state.disks.events);
+        self.neighbors.advise_huge_pages();
+        self.grid.advise_huge_pages();
+        disks
     }
 
     /// A simulation of this state with empty grid, neighbour lists and
