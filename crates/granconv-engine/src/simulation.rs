@@ -87,7 +87,8 @@ pub enum RunError {
 pub(crate) const PREFETCH_FROM: usize = 10_000;
 
 /// Disks from which the big arrays are put on huge pages (`pages.rs`): at
-/// N = 10^6 that measured 1.06x, at 10^5, where the arrays fit in L3, 0.82x.
+/// N = 10^6 that measured 1.08x, at 10^5, where the arrays fit in L3, 0.82x
+/// (README, "Speed").
 pub(crate) const HUGE_PAGES_FROM: usize = 500_000;
 
 /// Events per disk between two renumberings of the disks in space order.
