@@ -43,8 +43,9 @@ pub trait EventTimes {
     /// ahead (by default, nothing).
     #[inline(always)]
     fn prefetch_next(&self, _particle: usize) {}
-    /// Whether the staged hooks below do anything: when false the calendar
-    /// does not walk the coming buckets for them.
+    /// Whether the prefetch hooks do anything: when false the calendar
+    /// neither walks the coming buckets nor looks up the heap's next event
+    /// for them.
     #[inline(always)]
     fn prefetching(&self) -> bool {
         false
@@ -228,16 +229,18 @@ impl Calendar {
         loop {
             while let Some(&Reverse(top)) = self.heap.peek() {
                 if times.time(top.particle as usize).to_bits() == top.time_bits {
-                    // the event after this one is, unless a new one comes
-                    // first, the earlier of the top's two children
-                    let h = self.heap.as_slice();
-                    let next = match (h.get(1), h.get(2)) {
-                        (Some(a), Some(b)) => Some(a.max(b)),
-                        (a, None) => a,
-                        (None, b) => b,
-                    };
-                    if let Some(Reverse(e)) = next {
-                        times.prefetch_next(e.particle as usize);
+                    if times.prefetching() {
+                        // the event after this one is, unless a new one
+                        // comes first, the earlier of the top's two children
+                        let h = self.heap.as_slice();
+                        let next = match (h.get(1), h.get(2)) {
+                            (Some(a), Some(b)) => Some(a.max(b)),
+                            (a, None) => a,
+                            (None, b) => b,
+                        };
+                        if let Some(Reverse(e)) = next {
+                            times.prefetch_next(e.particle as usize);
+                        }
                     }
                     return (f64::from_bits(top.time_bits), top.particle as usize);
                 }

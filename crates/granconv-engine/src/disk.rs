@@ -80,6 +80,20 @@ impl EventCache {
     pub fn earliest(&self) -> f64 {
         self.pair.min(self.wall).min(self.shell)
     }
+
+    /// Whether the disk's next event is its pair collision (which wins
+    /// ties).
+    #[inline(always)]
+    pub fn is_pair(&self) -> bool {
+        self.pair <= self.wall && self.pair <= self.shell
+    }
+
+    /// Whether the disk's next event is leaving its shell (a tie with the
+    /// wall goes to the wall, one with the pair to the pair).
+    #[inline(always)]
+    pub fn is_shell_exit(&self) -> bool {
+        self.shell < self.pair && self.shell < self.wall
+    }
 }
 
 /// The calendar reads a disk's event time as the earliest of its three.
@@ -141,8 +155,7 @@ impl EventTimes for EventView<'_> {
                     prefetch(&self.disks[j]);
                     prefetch(self.rows.row_start(j));
                 }
-                let e = &self.events[particle];
-                if e.shell < e.pair && e.shell < e.wall {
+                if self.events[particle].is_shell_exit() {
                     self.grid.prefetch_around(d.shell[0] as f64, d.shell[1] as f64);
                 }
             }
@@ -151,11 +164,11 @@ impl EventTimes for EventView<'_> {
             _ => {
                 let e = &self.events[particle];
                 let j = d.partner as usize;
-                if e.pair <= e.wall && e.pair <= e.shell && j < self.disks.len() {
+                if e.is_pair() && j < self.disks.len() {
                     for &k in self.rows.of(j) {
                         prefetch(&self.disks[k as usize]);
                     }
-                } else if e.shell < e.wall {
+                } else if e.is_shell_exit() {
                     for &k in self.rows.of(particle) {
                         prefetch(self.rows.row_start(k as usize));
                     }
@@ -165,9 +178,6 @@ impl EventTimes for EventView<'_> {
     }
     #[inline(always)]
     fn prefetch_next(&self, particle: usize) {
-        if !self.on {
-            return;
-        }
         // (an event added to the bucket being served missed the pipeline)
         self.prefetch_stage::<2>(particle);
     }

@@ -563,7 +563,7 @@ impl<K: ParticleKind> Simulation<K> {
     fn handle<O: Observer<K>>(&mut self, i: usize, observer: &mut O) {
         self.state.counters.events += 1;
         let e = self.state.disks.events[i];
-        if e.pair <= e.wall && e.pair <= e.shell {
+        if e.is_pair() {
             let j = self.disk(i).partner as usize;
             if self.disk(j).count == self.disk(i).partner_count {
                 self.collide(i, j);
@@ -577,7 +577,7 @@ impl<K: ParticleKind> Simulation<K> {
             return;
         }
         self.advance(i);
-        if e.shell < e.wall {
+        if e.is_shell_exit() {
             self.state.counters.shell_rebuilds += 1;
             self.rebuild_shell(i);
             return;
