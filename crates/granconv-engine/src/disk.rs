@@ -112,16 +112,38 @@ impl EventTimes for [EventCache] {
 /// event about to be handled (at N >= 10^5 each is a cache miss, taken in
 /// the shadow of the bucket's other events instead of in the event's own
 /// path).
-pub(crate) struct EventView<'a> {
+pub(crate) struct EventView<'a, K> {
     pub events: &'a [EventCache],
     pub disks: &'a [Disk],
     pub rows: &'a crate::neighbors::NeighborTable,
     pub grid: &'a crate::neighbors::ShellGrid,
+    pub kind: &'a K,
+    pub gravity: f64,
+    /// How far ahead of a disk a new shell is centred, times its speed
+    /// along its faster axis (`SHELL_LEAD` × the shell's half-side).
+    pub lead: f64,
     /// false: no prefetching (a small system, in cache anyway).
     pub on: bool,
 }
 
-impl EventTimes for EventView<'_> {
+impl<K: crate::kind::ParticleKind> EventView<'_, K> {
+    /// Where disk `particle`'s next shell will be centred if its pending
+    /// event is leaving its shell: its position at that time plus the lead
+    /// along its velocity, as `rebuild_shell` works it out (x not wrapped:
+    /// a hint).
+    #[inline(always)]
+    fn next_shell_centre(&self, particle: usize) -> (f64, f64) {
+        let d = &self.disks[particle];
+        let dt = self.events[particle].shell - d.t;
+        let vx = d.pxq as f64 * PX_UNIT * self.kind.inverse_mass(particle);
+        let vy = d.vy - self.gravity * dt;
+        let y = d.y + (d.vy - 0.5 * self.gravity * dt) * dt;
+        let lead = self.lead / vx.abs().max(vy.abs()).max(1e-300);
+        (d.x + vx * dt + lead * vx, y + lead * vy)
+    }
+}
+
+impl<K: crate::kind::ParticleKind> EventTimes for EventView<'_, K> {
     #[inline(always)]
     fn time(&self, particle: usize) -> f64 {
         self.events.time(particle)
@@ -145,7 +167,7 @@ impl EventTimes for EventView<'_> {
             }
             // (those in cache by now) its neighbours' records, its
             // partner's record and row, and for a shell exit the grid cells
-            // the rebuild scans
+            // the rebuild will scan, around its next shell
             2 => {
                 for &k in self.rows.of(particle) {
                     prefetch(&self.disks[k as usize]);
@@ -156,7 +178,8 @@ impl EventTimes for EventView<'_> {
                     prefetch(self.rows.row_start(j));
                 }
                 if self.events[particle].is_shell_exit() {
-                    self.grid.prefetch_around(d.shell[0] as f64, d.shell[1] as f64);
+                    let (x, y) = self.next_shell_centre(particle);
+                    self.grid.prefetch_around(x, y);
                 }
             }
             // a collision re-predicts its partner over the partner's

@@ -8,14 +8,14 @@
 //! along a Z-order curve of their shell cells, so that disks near in space
 //! are near in memory.
 
-use crate::disk::EV_RECHECK;
+use crate::disk::{EV_RECHECK, prefetch};
 use crate::flight::{time_to_fall, time_to_leave_linear, time_to_rise, wrap};
 use crate::kind::ParticleKind;
 use crate::simulation::Simulation;
 
 /// How far ahead of a disk its new shell is centred, as a fraction of the
 /// shell's half-side (0: centred on the disk).
-const SHELL_LEAD: f64 = 0.9;
+pub(crate) const SHELL_LEAD: f64 = 0.9;
 
 /// Whether a short list holds j (a whole pass without an early exit: the
 /// lists are a few entries long, and the loop vectorises).
@@ -80,21 +80,32 @@ impl<K: ParticleKind> Simulation<K> {
         let mut scratch = std::mem::take(&mut self.new_neighbors);
         let count = self.find_neighbors(i, cell, c, &mut scratch);
         let new = &scratch[..count];
+        // the neighbours gained, in the new list's order; at large N their
+        // rows and records are asked for now, to arrive while the lost ones
+        // are taken out
+        let mut gained = std::mem::take(&mut self.gained_neighbors);
+        gained.clear();
+        gained.extend(new.iter().copied().filter(|&j| !holds(&old, j)));
+        if self.prefetch {
+            for &j in &gained {
+                prefetch(self.neighbors.row_start(j as usize));
+                prefetch(self.disk(j as usize));
+            }
+        }
         for &j in &old {
             if !holds(new, j) {
                 self.neighbors.remove(j as usize, i as u32);
             }
         }
-        for &j in new {
-            if !holds(&old, j) {
-                self.neighbors.push(j as usize, i as u32);
-            }
+        for &j in &gained {
+            self.neighbors.push(j as usize, i as u32);
         }
         self.neighbors.set_row(i, new);
         self.predict_shell(i);
-        self.predict_new_pairs(i, &old);
+        self.predict_new_pairs(i, &gained);
         self.old_neighbors = old;
         self.new_neighbors = scratch;
+        self.gained_neighbors = gained;
         self.repredict_cut_wall_search(i);
         self.schedule(i);
     }
@@ -240,17 +251,14 @@ impl<K: ParticleKind> Simulation<K> {
     }
 
     /// After a shell rebuild: the pairs with the neighbours disk i did not
-    /// have before (not in `old`) can only come earlier than the pair event
-    /// it has; its trajectory did not change.
-    fn predict_new_pairs(&mut self, i: usize, old: &[u32]) {
+    /// have before (`gained`, in the order of its new list) can only come
+    /// earlier than the pair event it has; its trajectory did not change.
+    fn predict_new_pairs(&mut self, i: usize, gained: &[u32]) {
         let d = *self.disk(i);
         let now = self.state.now;
         let mut best_at = self.state.disks.events[i].pair;
         let (mut best, mut partner_count) = (d.partner, d.partner_count);
-        for &j in self.neighbors.of(i) {
-            if holds(old, j) {
-                continue;
-            }
+        for &j in gained {
             let (t, hit) = self.pair_time(&d, i, j as usize);
             if hit && now + t < best_at {
                 best_at = now + t;

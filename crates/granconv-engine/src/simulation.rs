@@ -107,6 +107,8 @@ pub struct Simulation<K: ParticleKind = Monodisperse> {
     pub(crate) old_neighbors: Vec<u32>,
     /// Scratch for its new neighbours (only a prefix is them).
     pub(crate) new_neighbors: Vec<u32>,
+    /// Scratch for the new neighbours it did not have before.
+    pub(crate) gained_neighbors: Vec<u32>,
     // constants derived from params for the hot path
     pub(crate) half_g: f64,
     pub(crate) periodic: bool,
@@ -260,6 +262,7 @@ impl<K: ParticleKind> Simulation<K> {
             neighbors: NeighborTable::new(n),
             old_neighbors: Vec::with_capacity(64),
             new_neighbors: Vec::with_capacity(64),
+            gained_neighbors: Vec::with_capacity(64),
             state,
             params,
         }
@@ -527,6 +530,9 @@ impl<K: ParticleKind> Simulation<K> {
                 disks: &self.state.disks.disks,
                 rows: &self.neighbors,
                 grid: &self.grid,
+                kind: &self.state.disks.kind,
+                gravity: self.params.gravity,
+                lead: crate::shells::SHELL_LEAD * self.params.shell,
                 on: self.prefetch,
             };
             let (t, i) = self.calendar.peek_next(&view);
