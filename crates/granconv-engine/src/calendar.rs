@@ -1,16 +1,20 @@
 //! The event calendar: one pending event per particle, in a bucket queue
-//! (Paul's O(1) calendar, J. Comput. Phys. 221, 615 (2007)).
+//! (Paul's O(1) calendar, J. Comput. Phys. 221, 615 (2007)) of two levels.
 //!
-//! Time is cut into buckets of width Δt. An event goes into the bucket of its
-//! time; only the bucket being served is kept ordered, in a small binary
-//! heap. A bucket's entries are particle indices alone; replacing a
+//! Time is cut into fine buckets of width Δt, grouped into coarse buckets.
+//! An event goes into the bucket of its time: a fine bucket if that lies in
+//! the coarse bucket being served or the next, else its coarse bucket
+//! (with its place in it), which is split into fine buckets when it comes
+//! next; only the fine bucket being served is kept ordered, in a small
+//! binary heap. A bucket's entries are particle indices alone; replacing a
 //! particle's event never searches: the old entry stays where it is and is
 //! dropped when its bucket comes up, the particle's time no longer falling
 //! in it (a particle whose time does is taken at that time, whichever copy
-//! is served first). Events beyond the ring's horizon wait in an overflow
-//! list. So a new event costs one append to a bucket, wherever it is — no
-//! walk through a tree of N leaves, whose lower levels miss the cache at
-//! millions of disks.
+//! is served first). Events beyond the rings' horizon wait in an overflow
+//! list. So a new event costs one append to a bucket — no walk through a
+//! tree of N leaves, whose lower levels miss the cache at millions of
+//! disks — and that bucket is one of a few thousand coarse ones, whose
+//! heads stay in cache, not one of N/8 fine ones spread over megabytes.
 //!
 //! Events leave in the order of (time, particle): ties go to the lower
 //! index, so the order does not depend on how the queue is laid out, and Δt
@@ -71,16 +75,21 @@ impl EventTimes for [f64] {
 
 /// Mean number of events wanted per bucket.
 const EVENTS_PER_BUCKET: f64 = 8.0;
-/// Horizon of the ring, in mean times to a particle's next event.
+/// Horizon of the rings, in mean times to a particle's next event.
 const HORIZON: f64 = 6.0;
+/// Most fine buckets a coarse bucket spans, as a power of two (an entry's
+/// place in its coarse bucket is one byte).
+const MAX_SPAN_SHIFT: u32 = 8;
 
 /// Entries a chunk holds.
 const CHUNK: usize = 6;
+/// Entries a coarse bucket's chunk holds.
+const FAR_CHUNK: usize = 11;
 
-/// A run of up to `CHUNK` particles of one bucket, in half a cache line; a
-/// bucket is a linked list of chunks (`next` an index into the pool or
-/// `NIL`), the newest first, so serving a bucket reads half a line per six
-/// entries instead of chasing a pointer per entry. A ring entry is the
+/// A run of up to `CHUNK` particles of one fine bucket, in half a cache
+/// line; a bucket is a linked list of chunks (`next` an index into the pool
+/// or `NIL`), the newest first, so serving a bucket reads half a line per
+/// six entries instead of chasing a pointer per entry. A ring entry is the
 /// particle alone: whether it is live (its particle's time falls in the
 /// bucket) and when it is due are read through [`EventTimes`] as the
 /// bucket is served, a read the liveness check needs anyway.
@@ -92,25 +101,61 @@ struct Chunk {
     next: u32,
 }
 
+/// A run of up to `FAR_CHUNK` entries of one coarse bucket, in a cache
+/// line: each particle with the fine bucket it goes to within the coarse
+/// one (`fine`), so that splitting the coarse bucket reads no event times.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct FarChunk {
+    particle: [u32; FAR_CHUNK],
+    fine: [u8; FAR_CHUNK],
+    len: u8,
+    next: u32,
+}
+
 const NIL: u32 = u32::MAX;
 
+/// The queue in two levels. Fine buckets of width Δt are grouped by
+/// 2^`shift` into coarse buckets. The fine ring holds the fine buckets of
+/// two coarse buckets, the one being served and the next; the coarse ring
+/// holds the coarse buckets after those, up to the ring's horizon; later
+/// events wait in an overflow list. An event is appended to the one bucket
+/// of its time, so almost every new event (most fall beyond the next two
+/// coarse buckets) goes to the head of one of a few thousand coarse
+/// buckets, which stay in cache, instead of to one of N/8 fine buckets
+/// spread over megabytes (at N = 10^6, two cache misses an event). As the
+/// served bucket enters the second coarse bucket of the fine ring, the
+/// next coarse bucket is split into the fine buckets it frees.
 #[derive(Clone, Debug)]
 pub struct Calendar {
     /// Number of particles.
     n: usize,
     width: f64,
     inv_width: f64,
-    /// Head of each bucket's list of chunks in `pool` (a power of two of them).
-    heads: Vec<u32>,
-    /// Head of the list of entries beyond the ring's horizon.
+    /// Fine buckets a coarse bucket spans: 2^shift.
+    shift: u32,
+    /// Heads of the fine ring's buckets in `pool` (2^(shift + 1) of them):
+    /// fine buckets [(split - 2) · 2^shift, split · 2^shift).
+    fine: Vec<u32>,
+    /// Heads of the coarse ring's buckets in `far_pool` (a power of two of
+    /// them): coarse buckets [split, base + its length).
+    coarse: Vec<u32>,
+    /// Head of the list (in `far_pool`, the fine bucket unused) of entries
+    /// beyond the coarse ring.
     overflow: u32,
-    /// Every bucket's chunks; freed chunks are kept in a free list and
-    /// reused, so the pool holds about as many chunks as there are
-    /// non-empty buckets (about one a particle, 32 bytes each).
+    /// Fine buckets' chunks, and coarse buckets' and the overflow's (which
+    /// take turns: the overflow fills as the coarse ring's turn runs out,
+    /// and is spilled into it as the next turn starts); freed chunks are
+    /// kept in free lists and reused.
     pool: Vec<Chunk>,
     free: u32,
-    /// First bucket index the ring holds, and the bucket being served.
+    far_pool: Vec<FarChunk>,
+    far_free: u32,
+    /// The coarse bucket the coarse ring's turn started at.
     base: u64,
+    /// The next coarse bucket to split into the fine ring.
+    split: u64,
+    /// The fine bucket being served.
     current: u64,
     heap: BinaryHeap<Reverse<Entry>>,
     sets_since_rebuild: usize,
@@ -121,19 +166,24 @@ impl Calendar {
         Calendar {
             n,
             // until the first rebuild chooses Δt, every event (but one at
-            // t = 0) falls beyond the ring and waits in the overflow list,
-            // six to a chunk: the events set while a simulation is built
+            // t = 0) falls beyond the rings and waits in the overflow list,
+            // eleven to a chunk: the events set while a simulation is built
             // (two per disk) never fill the heap
             width: 1.0,
             inv_width: f64::MAX,
-            heads: vec![NIL; 1],
+            shift: 0,
+            fine: vec![NIL; 2],
+            coarse: vec![NIL; 1],
             overflow: NIL,
-            // about 0.4 chunks a particle in steady state: reserved at once
-            // (untouched capacity costs no memory) so that the pool is not
-            // moved as it grows, which can leave the old copy resident
-            pool: Vec::with_capacity(n / 2 + 16),
+            pool: Vec::new(),
             free: NIL,
-            base: 0,
+            // about 0.2 coarse chunks a particle (and the same for the
+            // events set while a simulation is built): reserved at once (untouched capacity costs no memory) so that the pool
+            // is not moved as it grows, which can leave the old copy resident
+            far_pool: Vec::with_capacity(n / 3 + 16),
+            far_free: NIL,
+            base: 2,
+            split: 2,
             current: 0,
             heap: BinaryHeap::new(),
             sets_since_rebuild: 0,
@@ -142,14 +192,21 @@ impl Calendar {
 
     /// Bytes the calendar holds (capacities, so what it has allocated).
     pub fn bytes(&self) -> usize {
-        self.heads.capacity() * 4
+        (self.fine.capacity() + self.coarse.capacity()) * 4
             + self.pool.capacity() * std::mem::size_of::<Chunk>()
+            + self.far_pool.capacity() * std::mem::size_of::<FarChunk>()
             + self.heap.capacity() * std::mem::size_of::<Entry>()
     }
 
     #[inline(always)]
     fn bucket_of(&self, time: f64) -> u64 {
         (time * self.inv_width) as u64
+    }
+
+    /// The first fine bucket beyond the fine ring.
+    #[inline(always)]
+    fn fine_end(&self) -> u64 {
+        self.split << self.shift
     }
 
     /// Particle's event time is now `time` (+inf: no event); the caller's
@@ -191,16 +248,67 @@ impl Calendar {
         }
     }
 
+    /// The same for a coarse bucket's list, the entry going to fine bucket
+    /// `fine` of it.
+    #[inline(always)]
+    fn link_far(&mut self, head: u32, particle: u32, fine: u8) -> u32 {
+        if head != NIL {
+            let c = &mut self.far_pool[head as usize];
+            let k = c.len as usize;
+            if k < FAR_CHUNK {
+                c.particle[k] = particle;
+                c.fine[k] = fine;
+                c.len += 1;
+                return head;
+            }
+        }
+        let mut chunk = FarChunk { particle: [0; FAR_CHUNK], fine: [0; FAR_CHUNK], len: 1, next: head };
+        chunk.particle[0] = particle;
+        chunk.fine[0] = fine;
+        if self.far_free != NIL {
+            let k = self.far_free;
+            self.far_free = self.far_pool[k as usize].next;
+            self.far_pool[k as usize] = chunk;
+            k
+        } else {
+            self.far_pool.push(chunk);
+            (self.far_pool.len() - 1) as u32
+        }
+    }
+
     #[inline(always)]
     fn place(&mut self, e: Entry) {
         let b = self.bucket_of(f64::from_bits(e.time_bits));
         if b <= self.current {
             self.heap.push(Reverse(e));
-        } else if b < self.base + self.heads.len() as u64 {
-            let slot = (b & (self.heads.len() as u64 - 1)) as usize;
-            self.heads[slot] = self.link(self.heads[slot], e.particle);
+        } else if b < self.fine_end() {
+            let slot = (b & (self.fine.len() as u64 - 1)) as usize;
+            self.fine[slot] = self.link(self.fine[slot], e.particle);
         } else {
-            self.overflow = self.link(self.overflow, e.particle);
+            let c = b >> self.shift;
+            if c < self.base + self.coarse.len() as u64 {
+                let slot = (c & (self.coarse.len() as u64 - 1)) as usize;
+                let fine = (b & ((1 << self.shift) - 1)) as u8;
+                self.coarse[slot] = self.link_far(self.coarse[slot], e.particle, fine);
+            } else {
+                self.overflow = self.link_far(self.overflow, e.particle, 0);
+            }
+        }
+    }
+
+    /// Unlinks a whole list of coarse chunks, handing each particle and its
+    /// fine bucket to `f` and each chunk back to the free list.
+    #[inline]
+    fn drain_far_list(&mut self, head: u32, mut f: impl FnMut(&mut Self, u32, u8)) {
+        let mut k = head;
+        while k != NIL {
+            let c = self.far_pool[k as usize];
+            self.far_pool[k as usize].next = self.far_free;
+            self.far_free = k;
+            for (&p, &fine) in c.particle.iter().zip(&c.fine).take(c.len as usize) {
+                f(self, p, fine);
+            }
+            k = c.next;
         }
     }
 
@@ -255,19 +363,18 @@ impl Calendar {
     /// Moves to the next bucket and loads its live entries into the heap;
     /// false when nothing is left anywhere.
     fn advance<T: EventTimes + ?Sized>(&mut self, times: &T) -> bool {
-        let nb = self.heads.len() as u64;
-        for _ in 0..nb {
+        // one turn of the coarse ring, and the fine ring's two coarse buckets
+        let turn = ((self.coarse.len() as u64) + 2) << self.shift;
+        for _ in 0..turn {
             self.current += 1;
-            if self.current >= self.base + nb {
-                self.base = self.current;
-                self.spill_overflow(times);
-                // an overflow entry that is due now went to the heap
-                if !self.heap.is_empty() {
-                    return true;
-                }
+            if (self.current >> self.shift) + 1 >= self.split {
+                // the served bucket entered the fine ring's second coarse
+                // bucket: the next coarse bucket moves into the first's place
+                // (an overflow entry due now goes to the heap)
+                self.split_next(times);
             }
-            let slot = (self.current & (nb - 1)) as usize;
-            let head = std::mem::replace(&mut self.heads[slot], NIL);
+            let slot = (self.current & (self.fine.len() as u64 - 1)) as usize;
+            let head = std::mem::replace(&mut self.fine[slot], NIL);
             if head != NIL {
                 // an entry is live when its particle's time falls in this
                 // bucket; a particle with two entries here (an old time and
@@ -280,25 +387,47 @@ impl Calendar {
                         cal.heap.push(Reverse(Entry { time_bits: t.to_bits(), particle: p }));
                     }
                 });
-                if !self.heap.is_empty() {
-                    if times.prefetching() {
-                        self.prefetch_ahead(times);
-                    }
-                    return true;
+            }
+            if !self.heap.is_empty() {
+                if times.prefetching() {
+                    self.prefetch_ahead(times);
                 }
+                return true;
             }
         }
-        // a whole turn of the ring held nothing due. The ring may still hold
-        // entries: those the overflow spilled into it when the ring turned
-        // during this walk, beyond where the walk stopped. Jumping to the
-        // earliest overflow entry would serve them a ring period late, so the
-        // queue is rebuilt from every particle's own event time (this is
-        // rare: a turn of the ring is several mean event times)
+        // a whole turn of the rings held nothing due. They may still hold
+        // entries: those the overflow spilled into them when the coarse ring
+        // turned during this walk, beyond where the walk stopped. Jumping to
+        // the earliest overflow entry would serve them a ring period late,
+        // so the queue is rebuilt from every particle's own event time (this
+        // is rare: a turn of the ring is several mean event times)
         if !(0..self.n).any(|p| times.time(p).is_finite()) {
             return false;
         }
         self.rebuild(times);
         true
+    }
+
+    /// Splits the next coarse bucket into the fine ring, in the place of the
+    /// coarse bucket whose fine buckets were all served. When the coarse
+    /// ring has turned, its new turn starts there and the overflow entries
+    /// that fall inside it are placed first (the overflow's entries are
+    /// particles alone: their times are read again).
+    fn split_next<T: EventTimes + ?Sized>(&mut self, times: &T) {
+        let c = self.split;
+        if c >= self.base + self.coarse.len() as u64 {
+            self.base = c;
+            self.spill_overflow(times);
+        }
+        let slot = (c & (self.coarse.len() as u64 - 1)) as usize;
+        let head = std::mem::replace(&mut self.coarse[slot], NIL);
+        let first = c << self.shift;
+        let mask = self.fine.len() as u64 - 1;
+        self.drain_far_list(head, |cal, p, fine| {
+            let s = ((first + fine as u64) & mask) as usize;
+            cal.fine[s] = cal.link(cal.fine[s], p);
+        });
+        self.split = c + 1;
     }
 
     /// The prefetching pipeline, run as a bucket starts being served (a
@@ -322,25 +451,25 @@ impl Calendar {
         });
         self.for_each_in(next + 1, |p| times.prefetch_stage::<1>(p as usize));
         if let Some(slot) = self.slot_in_ring(next + 2) {
-            let head = self.heads[slot];
+            let head = self.fine[slot];
             if head != NIL {
                 crate::disk::prefetch(&self.pool[head as usize]);
             }
         }
     }
 
-    /// The ring slot of bucket b, if the ring holds it.
+    /// The fine ring's slot of bucket b, if the fine ring holds it.
     #[inline(always)]
     fn slot_in_ring(&self, b: u64) -> Option<usize> {
-        let nb = self.heads.len() as u64;
-        (b >= self.base && b < self.base + nb).then_some((b & (nb - 1)) as usize)
+        let start = self.split.saturating_sub(2) << self.shift;
+        (b >= start && b < self.fine_end()).then_some((b & (self.fine.len() as u64 - 1)) as usize)
     }
 
     /// Calls `f` with each entry of bucket b (live or not), leaving it there.
     #[inline(always)]
     fn for_each_in(&self, b: u64, mut f: impl FnMut(u32)) {
         let Some(slot) = self.slot_in_ring(b) else { return };
-        let mut k = self.heads[slot];
+        let mut k = self.fine[slot];
         while k != NIL {
             let c = &self.pool[k as usize];
             for &p in &c.particle[..c.len as usize] {
@@ -350,13 +479,13 @@ impl Calendar {
         }
     }
 
-    /// Moves the overflow entries that now fall inside the ring. An entry
+    /// Moves the overflow entries that now fall inside the rings. An entry
     /// is its particle's current time, wherever that is now: one whose
     /// time was replaced by a nearer one is placed again beside that one's
     /// own entry, a copy the liveness checks above make harmless.
     fn spill_overflow<T: EventTimes + ?Sized>(&mut self, times: &T) {
         let head = std::mem::replace(&mut self.overflow, NIL);
-        self.drain_list(head, |cal, p| {
+        self.drain_far_list(head, |cal, p, _| {
             let t = times.time(p as usize);
             if t.is_finite() {
                 cal.place(Entry { time_bits: t.to_bits(), particle: p });
@@ -371,9 +500,12 @@ impl Calendar {
         self.sets_since_rebuild = 0;
         self.heap.clear();
         self.pool.clear();
+        self.far_pool.clear();
         self.free = NIL;
+        self.far_free = NIL;
         self.overflow = NIL;
-        self.heads.iter_mut().for_each(|h| *h = NIL);
+        self.fine.iter_mut().for_each(|h| *h = NIL);
+        self.coarse.iter_mut().for_each(|h| *h = NIL);
         let finite = || (0..self.n).map(|p| times.time(p)).filter(|t| t.is_finite());
         let count = finite().count();
         if count == 0 {
@@ -385,15 +517,17 @@ impl Calendar {
         let width = if mean_ahead > 0.0 { EVENTS_PER_BUCKET * mean_ahead / count as f64 } else { 1.0 };
         // keep bucket indices far from u64 overflow for any time
         let width = width.max(now * 1e-12).max(1e-300);
-        // a power of two, so that a bucket's slot is a mask, not a division
+        // powers of two, so that a bucket's slot is a mask, not a division:
+        // as many fine buckets a coarse one as coarse ones (up to 2^8)
         let buckets = ((HORIZON * count as f64 / EVENTS_PER_BUCKET) as usize).clamp(16, 1 << 24).next_power_of_two();
+        self.shift = (buckets.trailing_zeros()).div_ceil(2).min(MAX_SPAN_SHIFT);
         self.width = width;
         self.inv_width = 1.0 / width;
-        self.heads.resize(buckets, NIL);
-        self.heads.truncate(buckets);
-        self.heads.shrink_to_fit();
+        resize_exactly(&mut self.fine, 2 << self.shift);
+        resize_exactly(&mut self.coarse, buckets >> self.shift);
         self.current = self.bucket_of(now);
-        self.base = self.current;
+        self.split = (self.current >> self.shift) + 2;
+        self.base = self.split;
         for i in 0..self.n {
             let t = times.time(i);
             if t.is_finite() {
@@ -401,6 +535,13 @@ impl Calendar {
             }
         }
     }
+}
+
+/// Makes `heads` `len` empty lists, holding no more memory than those.
+fn resize_exactly(heads: &mut Vec<u32>, len: usize) {
+    heads.clear();
+    heads.resize(len, NIL);
+    heads.shrink_to_fit();
 }
 
 #[cfg(test)]
@@ -461,33 +602,46 @@ mod tests {
     fn pops_in_time_order_like_a_brute_force_search() {
         // an event-driven pattern: pop the minimum, reschedule it later, and
         // now and then reschedule another particle, sometimes far ahead
-        let n = 300;
-        let mut cal = Cal::new(n);
-        let mut times = vec![f64::INFINITY; n];
-        let mut state = 12345u64;
-        let mut rand = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for (i, slot) in times.iter_mut().enumerate() {
-            let t = rand() * 10.0;
-            *slot = t;
-            cal.set(i, t);
-        }
-        cal.rebuild();
-        for step in 0..200_000 {
-            let (t, i) = cal.peek_next();
-            let (bt, bi) = brute_min(&times);
-            assert_eq!((t, i), (bt, bi), "step {step}");
-            let later = if step % 97 == 0 { t + 500.0 * rand() } else { t + rand() };
-            times[i] = later;
-            cal.set(i, later);
-            if step % 13 == 0 {
-                let j = (rand() * n as f64) as usize % n;
-                let tj = if step % 39 == 0 { f64::INFINITY } else { t + 3.0 * rand() };
-                times[j] = tj;
-                cal.set(j, tj);
+        // (beyond the rings). 300 particles: coarse buckets of 16 fine ones;
+        // 3000: of 64
+        for (n, steps, span) in [(300, 200_000, 16), (3000, 60_000, 64)] {
+            let mut cal = Cal::new(n);
+            let mut times = vec![f64::INFINITY; n];
+            let mut state = 12345u64;
+            let mut rand = || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64
+            };
+            for (i, slot) in times.iter_mut().enumerate() {
+                let t = rand() * 10.0;
+                *slot = t;
+                cal.set(i, t);
             }
+            cal.rebuild();
+            assert_eq!(1 << cal.cal.shift, span);
+            let (mut splits, mut turns) = (0, 0);
+            for step in 0..steps {
+                let (split, base) = (cal.cal.split, cal.cal.base);
+                let (t, i) = cal.peek_next();
+                splits += cal.cal.split - split;
+                turns += (cal.cal.base != base) as u32;
+                let (bt, bi) = brute_min(&times);
+                assert_eq!((t, i), (bt, bi), "n = {n}, step {step}");
+                let later = if step % 97 == 0 { t + 500.0 * rand() } else { t + rand() * 10.0 * n as f64 / 300.0 };
+                times[i] = later;
+                cal.set(i, later);
+                if step % 13 == 0 {
+                    let j = (rand() * n as f64) as usize % n;
+                    let tj = if step % 39 == 0 { f64::INFINITY } else { t + 3.0 * rand() };
+                    times[j] = tj;
+                    cal.set(j, tj);
+                }
+            }
+            // the coarse ring was used, split and turned
+            assert!(
+                !cal.cal.far_pool.is_empty() && splits > 100 && turns > 3,
+                "n = {n}: {splits} splits, {turns} turns"
+            );
         }
     }
 
@@ -552,6 +706,7 @@ mod tests {
         let mut cal = Calendar::new(n);
         cal.rebuild(&t);
         let (mut served, mut history) = (0, vec![]);
+        let first_bucket = cal.bucket_of(t.times[0]);
         loop {
             let (time, p) = cal.peek_next(&t);
             if !time.is_finite() {
@@ -569,7 +724,7 @@ mod tests {
                 history.push((stage, q));
             }
             let mine: Vec<u8> = history.iter().filter(|e| e.1 == p as u32).map(|e| e.0).collect();
-            if bucket >= cal.base + 3 {
+            if bucket >= first_bucket + 3 {
                 assert_eq!(mine, vec![1, 2, 3], "particle {p}, served at {time}");
             }
             served += 1;
