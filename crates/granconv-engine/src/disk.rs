@@ -165,21 +165,29 @@ impl<K: crate::kind::ParticleKind> EventTimes for EventView<'_, K> {
                 prefetch(d);
                 prefetch(self.rows.row_start(particle));
             }
-            // (those in cache by now) its neighbours' records, its
-            // partner's record and row, and for a shell exit the grid cells
-            // the rebuild will scan, around its next shell
+            // (those in cache by now) for a shell exit the grid cells the
+            // rebuild will scan, around its next shell, and the shell
+            // centres it will read there (mostly its neighbours', whose
+            // indices, near its own, say where they are); for another
+            // event its neighbours' records and its partner's record and
+            // row
             2 => {
-                for &k in self.rows.of(particle) {
-                    prefetch(&self.disks[k as usize]);
-                }
-                let j = d.partner as usize;
-                if j < self.disks.len() {
-                    prefetch(&self.disks[j]);
-                    prefetch(self.rows.row_start(j));
-                }
                 if self.events[particle].is_shell_exit() {
                     let (x, y) = self.next_shell_centre(particle);
                     self.grid.prefetch_around(x, y);
+                    self.grid.prefetch_centre(particle);
+                    for &k in self.rows.of(particle) {
+                        self.grid.prefetch_centre(k as usize);
+                    }
+                } else {
+                    for &k in self.rows.of(particle) {
+                        prefetch(&self.disks[k as usize]);
+                    }
+                    let j = d.partner as usize;
+                    if j < self.disks.len() {
+                        prefetch(&self.disks[j]);
+                        prefetch(self.rows.row_start(j));
+                    }
                 }
             }
             // a collision re-predicts its partner over the partner's
@@ -195,6 +203,8 @@ impl<K: crate::kind::ParticleKind> EventTimes for EventView<'_, K> {
                     for &k in self.rows.of(particle) {
                         prefetch(self.rows.row_start(k as usize));
                     }
+                    let (x, y) = self.next_shell_centre(particle);
+                    self.grid.prefetch_centres_around(x, y);
                 }
             }
         }

@@ -153,6 +153,12 @@ impl ShellGrid {
         }
     }
 
+    /// Asks for the cache line of disk i's shell centre.
+    #[inline(always)]
+    pub(crate) fn prefetch_centre(&self, i: usize) {
+        crate::disk::prefetch(&self.centres[i]);
+    }
+
     /// Asks for the cache lines of the 3 × 3 block of cells around the
     /// point (x, y) (clamped into the grid; not wrapped: a hint).
     #[inline(always)]
@@ -164,6 +170,26 @@ impl ShellGrid {
         for row in cy.saturating_sub(1)..(cy + 2).min(self.ny) {
             crate::disk::prefetch(&self.cells[(row * self.nx + x0) * stride]);
             crate::disk::prefetch(&self.cells[(row * self.nx + x1) * stride + stride - 1]);
+        }
+    }
+
+    /// Asks for the shell centres of the disks in the 3 × 3 block of cells
+    /// around the point (x, y) (clamped into the grid; not wrapped: a
+    /// hint), reading the cells (which should be in cache by now).
+    #[inline(always)]
+    pub fn prefetch_centres_around(&self, x: f64, y: f64) {
+        let cell = self.cell_at(x, y);
+        let (cx, cy) = (cell % self.nx, cell / self.nx);
+        let stride = self.slots + 1;
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
+        for row in cy.saturating_sub(1)..(cy + 2).min(self.ny) {
+            for c in row * self.nx + x0..=row * self.nx + x1 {
+                let base = c * stride;
+                let count = self.cells[base] as usize;
+                for &k in &self.cells[base + 1..base + 1 + count] {
+                    crate::disk::prefetch(&self.centres[k as usize]);
+                }
+            }
         }
     }
 
