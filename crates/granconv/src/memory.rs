@@ -7,9 +7,9 @@
 //! `granconv run` (`/usr/bin/time -f %M granconv run --set system.n=N --set
 //! run.cycles=1 --set run.warmup_cycles=0 --set run.cycle=2 --no-plots`) is
 //! 27.3 MiB at N = 10⁵, 92.0 MiB at 4 × 10⁵ (226 bytes a disk between
-//! them), 227 bytes a disk at N = 10⁶ and 213 at N = 10⁷ (2.08 GB) since the
-//! engine's memory was cut and checkpoints are streamed into their file
-//! (1f2d634; 349 and 343 before), on top of about 5 MB: the engine holds
+//! them), 223 bytes a disk at N = 10⁶ and 210 at N = 10⁷ (2.05 GB; 080acad)
+//! since the engine's memory was cut and checkpoints are streamed into their
+//! file (1f2d634; 349 and 343 before), on top of about 5 MB: the engine holds
 //! about 190 bytes a disk, the rest is the measurements' per-disk work
 //! and the allocator's slack. It is rounded up to 300 bytes per disk (a
 //! mixture's per-disk grains, the spins of rough disks and the TC model's
@@ -19,7 +19,7 @@
 use crate::error::Error;
 use crate::io::config::Config;
 
-/// Bytes per disk (measured 227 at N = 10⁶, 213 at 10⁷; rounded up).
+/// Bytes per disk (measured 223 at N = 10⁶, 210 at 10⁷; rounded up).
 pub const BYTES_PER_DISK: u64 = 300;
 /// Bytes that do not grow with N (measured about 5 MB, rounded up).
 pub const FIXED_BYTES: u64 = 32 << 20;
