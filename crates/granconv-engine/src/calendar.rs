@@ -178,8 +178,9 @@ impl Calendar {
             pool: Vec::new(),
             free: NIL,
             // about 0.2 coarse chunks a particle (and the same for the
-            // events set while a simulation is built): reserved at once (untouched capacity costs no memory) so that the pool
-            // is not moved as it grows, which can leave the old copy resident
+            // events set while a simulation is built): reserved at once
+            // (untouched capacity costs no memory) so that the pool is not
+            // moved as it grows, which can leave the old copy resident
             far_pool: Vec::with_capacity(n / 3 + 16),
             far_free: NIL,
             base: 2,
