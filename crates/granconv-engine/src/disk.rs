@@ -138,8 +138,7 @@ impl<K: crate::kind::ParticleKind> EventView<'_, K> {
         let vx = d.pxq as f64 * PX_UNIT * self.kind.inverse_mass(particle);
         let vy = d.vy - self.gravity * dt;
         let y = d.y + (d.vy - 0.5 * self.gravity * dt) * dt;
-        let lead = self.lead / vx.abs().max(vy.abs()).max(1e-300);
-        (d.x + vx * dt + lead * vx, y + lead * vy)
+        crate::shells::centre_ahead(d.x + vx * dt, y, vx, vy, self.lead)
     }
 }
 

@@ -159,15 +159,23 @@ impl ShellGrid {
         crate::disk::prefetch(&self.centres[i]);
     }
 
+    /// The 3 × 3 block of cells around the point (x, y), clamped into the
+    /// grid and not wrapped (for hints): its rows and, in each, the first
+    /// and last column.
+    #[inline(always)]
+    fn clamped_block(&self, x: f64, y: f64) -> (std::ops::Range<usize>, usize, usize) {
+        let cell = self.cell_at(x, y);
+        let (cx, cy) = (cell % self.nx, cell / self.nx);
+        (cy.saturating_sub(1)..(cy + 2).min(self.ny), cx.saturating_sub(1), (cx + 1).min(self.nx - 1))
+    }
+
     /// Asks for the cache lines of the 3 × 3 block of cells around the
     /// point (x, y) (clamped into the grid; not wrapped: a hint).
     #[inline(always)]
     pub fn prefetch_around(&self, x: f64, y: f64) {
-        let cell = self.cell_at(x, y);
-        let (cx, cy) = (cell % self.nx, cell / self.nx);
         let stride = self.slots + 1;
-        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
-        for row in cy.saturating_sub(1)..(cy + 2).min(self.ny) {
+        let (rows, x0, x1) = self.clamped_block(x, y);
+        for row in rows {
             crate::disk::prefetch(&self.cells[(row * self.nx + x0) * stride]);
             crate::disk::prefetch(&self.cells[(row * self.nx + x1) * stride + stride - 1]);
         }
@@ -178,11 +186,9 @@ impl ShellGrid {
     /// hint), reading the cells (which should be in cache by now).
     #[inline(always)]
     pub fn prefetch_centres_around(&self, x: f64, y: f64) {
-        let cell = self.cell_at(x, y);
-        let (cx, cy) = (cell % self.nx, cell / self.nx);
         let stride = self.slots + 1;
-        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(self.nx - 1));
-        for row in cy.saturating_sub(1)..(cy + 2).min(self.ny) {
+        let (rows, x0, x1) = self.clamped_block(x, y);
+        for row in rows {
             for c in row * self.nx + x0..=row * self.nx + x1 {
                 let base = c * stride;
                 let count = self.cells[base] as usize;

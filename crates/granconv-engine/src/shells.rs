@@ -17,6 +17,17 @@ use crate::simulation::Simulation;
 /// shell's half-side (0: centred on the disk).
 pub(crate) const SHELL_LEAD: f64 = 0.9;
 
+/// Where a shell built for a disk at (x, y) with velocity (vx, vy) is
+/// centred: `lead` (`SHELL_LEAD` × the half-side) ahead along the velocity,
+/// in units of its faster component, so that a straight path crosses more
+/// of the square before the next rebuild. The rebuild's rule, and the
+/// prefetching's guess of it.
+#[inline(always)]
+pub(crate) fn centre_ahead(x: f64, y: f64, vx: f64, vy: f64, lead: f64) -> (f64, f64) {
+    let lead = lead / vx.abs().max(vy.abs()).max(1e-300);
+    (x + lead * vx, y + lead * vy)
+}
+
 /// Whether a short list holds j (a whole pass without an early exit: the
 /// lists are a few entries long, and the loop vectorises).
 #[inline(always)]
@@ -56,11 +67,10 @@ impl<K: ParticleKind> Simulation<K> {
         let vx = self.vx(i);
         let was_there = self.grid.remove(i, old_cell);
         debug_assert!(was_there || self.state.counters.events == 0, "only the first shells are new");
-        // centre the shell ahead of the disk, along its velocity: a straight
-        // path then crosses more of the square before the next rebuild
-        let lead = SHELL_LEAD * self.params.shell / vx.abs().max(d.vy.abs()).max(1e-300);
-        // (kept unwrapped next to the disk; wrapped only to find its cell)
-        let c32 = [(d.x + lead * vx) as f32, (d.y + lead * d.vy) as f32];
+        // centre the shell ahead of the disk, kept unwrapped next to it
+        // (wrapped only to find its cell)
+        let (cx, cy) = centre_ahead(d.x, d.y, vx, d.vy, SHELL_LEAD * self.params.shell);
+        let c32 = [cx as f32, cy as f32];
         self.disk_mut(i).shell = c32;
         let c = self.shell_centre(i);
         let cell = self.shell_cell(c);
