@@ -124,6 +124,10 @@ pub(crate) struct EventView<'a, K> {
     pub lead: f64,
     /// false: no prefetching (a small system, in cache anyway).
     pub on: bool,
+    /// Whether stage 3 asks for the shell centres in a rebuild's cells
+    /// (only beyond the L3 cache: below, reading the cells for it costs
+    /// more than the misses it saves).
+    pub centres: bool,
 }
 
 impl<K: crate::kind::ParticleKind> EventView<'_, K> {
@@ -202,8 +206,10 @@ impl<K: crate::kind::ParticleKind> EventTimes for EventView<'_, K> {
                     for &k in self.rows.of(particle) {
                         prefetch(self.rows.row_start(k as usize));
                     }
-                    let (x, y) = self.next_shell_centre(particle);
-                    self.grid.prefetch_centres_around(x, y);
+                    if self.centres {
+                        let (x, y) = self.next_shell_centre(particle);
+                        self.grid.prefetch_centres_around(x, y);
+                    }
                 }
             }
         }

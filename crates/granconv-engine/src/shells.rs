@@ -358,13 +358,16 @@ mod tests {
     #[test]
     fn prefetching_does_not_change_the_trajectory() {
         // 2 x 10^4 disks: past PREFETCH_FROM, so the calendar runs its
-        // prefetching pipeline over the coming buckets; with it switched off
-        // the same run must come out bit for bit (the hooks only hint)
+        // prefetching pipeline over the coming buckets (here with the shell
+        // centres of stage 3, which a run takes from CENTRES_AHEAD_FROM
+        // disks, switched on too); with it switched off the same run must
+        // come out bit for bit (the hooks only hint)
         let big = Params { n: 20_000, width: 280.0, height: 280.0, ..params(SideWalls::Periodic) };
         assert!(big.n >= crate::simulation::PREFETCH_FROM);
         let mut on = Simulation::new(big.clone()).unwrap();
         let mut off = Simulation::new(big).unwrap();
-        assert!(on.prefetch);
+        assert!(on.prefetch && !on.prefetch_centres);
+        on.prefetch_centres = true;
         off.prefetch = false;
         on.run(Stop::PairCollisions(200_000), &mut ()).unwrap();
         off.run(Stop::PairCollisions(200_000), &mut ()).unwrap();

@@ -91,6 +91,13 @@ pub(crate) const PREFETCH_FROM: usize = 10_000;
 /// (README, "Speed").
 pub(crate) const HUGE_PAGES_FROM: usize = 500_000;
 
+/// Disks from which the prefetching also asks, for a shell exit about to be
+/// handled, for the shell centres of every disk in the cells of its next
+/// shell (stage 3 of the pipeline): at N = 10^6, beyond the L3 cache, that
+/// measured 1.127x; at 10^5, where the arrays fit in L3, 0.93x (README,
+/// "Speed"; no size between them was measured).
+pub(crate) const CENTRES_AHEAD_FROM: usize = 500_000;
+
 /// Events per disk between two renumberings of the disks in space order.
 pub(crate) const RENUMBER_EVERY: u64 = 50;
 
@@ -117,6 +124,9 @@ pub struct Simulation<K: ParticleKind = Monodisperse> {
     /// Whether the calendar prefetches the next events' data (only where
     /// it does not sit in cache anyway: `PREFETCH_FROM` disks and more).
     pub(crate) prefetch: bool,
+    /// Whether it also prefetches the shell centres in a rebuild's cells
+    /// (`CENTRES_AHEAD_FROM` disks and more).
+    pub(crate) prefetch_centres: bool,
 }
 
 impl Simulation<Monodisperse> {
@@ -257,6 +267,7 @@ impl<K: ParticleKind> Simulation<K> {
             periodic,
             moving_wall: params.bottom.reach() > 0.0 || params.top.reach() > 0.0,
             prefetch: n >= PREFETCH_FROM,
+            prefetch_centres: n >= CENTRES_AHEAD_FROM,
             calendar: Calendar::new(n),
             grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
             neighbors: NeighborTable::new(n),
@@ -534,6 +545,7 @@ impl<K: ParticleKind> Simulation<K> {
                 gravity: self.params.gravity,
                 lead: crate::shells::SHELL_LEAD * self.params.shell,
                 on: self.prefetch,
+                centres: self.prefetch_centres,
             };
             let (t, i) = self.calendar.peek_next(&view);
             if let Stop::Time(t_stop) = stop
