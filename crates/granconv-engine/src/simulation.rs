@@ -88,14 +88,14 @@ pub(crate) const PREFETCH_FROM: usize = 10_000;
 
 /// Disks from which the big arrays are put on huge pages (`pages.rs`): at
 /// N = 10^6 that measured 1.08x, at 10^5, where the arrays fit in L3, 0.82x
-/// (README, "Speed").
+/// before the prefetching pipeline and 0.988x with it (README, "Speed").
 pub(crate) const HUGE_PAGES_FROM: usize = 500_000;
 
 /// Disks from which the prefetching also asks, for a shell exit about to be
 /// handled, for the shell centres of every disk in the cells of its next
 /// shell (stage 3 of the pipeline): at N = 10^6, beyond the L3 cache, that
-/// measured 1.127x; at 10^5, where the arrays fit in L3, 0.93x (README,
-/// "Speed"; no size between them was measured).
+/// measured 1.127x; at 10^5, where the arrays fit in L3, 0.88x and 0.93x
+/// (two sets; README, "Speed"; no size between them was measured).
 pub(crate) const CENTRES_AHEAD_FROM: usize = 500_000;
 
 /// Events per disk between two renumberings of the disks in space order.
