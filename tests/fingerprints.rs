@@ -42,6 +42,10 @@ fn granconv(args: &[&str]) -> Output {
     Command::new(binary()).args(args).output().expect("binary runs")
 }
 
+fn stored() -> String {
+    std::fs::read_to_string(fixtures().join("reference.txt")).expect("tests/fingerprints/reference.txt")
+}
+
 fn hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
 }
@@ -83,6 +87,30 @@ fn run_case(case: &str, out: &Path) {
     let config = fixtures().join(format!("{case}.toml"));
     let r = granconv(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"]);
     common::ok(&r);
+}
+
+/// The engine's baseline event loop (`GRANCONV_PORTABLE_LOOP` set; on a CPU
+/// with x86-64-v3 a run otherwise takes the loop compiled for it) gives the
+/// same outputs bit for bit: the stored fingerprints of the box and the
+/// vibrating base.
+#[test]
+fn the_portable_event_loop_gives_the_stored_fingerprints() {
+    let tmp = tempfile::tempdir().unwrap();
+    let stored = stored();
+    for case in ["box", "vibrating"] {
+        let out = tmp.path().join(case);
+        let config = fixtures().join(format!("{case}.toml"));
+        let r = Command::new(binary())
+            .env("GRANCONV_PORTABLE_LOOP", "1")
+            .args(["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"])
+            .output()
+            .expect("binary runs");
+        common::ok(&r);
+        for (name, hash) in fingerprint(&out) {
+            let line = format!("{case} {name} {hash}");
+            assert!(stored.lines().any(|s| s == line), "the portable loop differs: {line}");
+        }
+    }
 }
 
 /// Runs `resumed.toml`, stops it with SIGTERM after its second checkpoint
@@ -133,7 +161,7 @@ fn outputs_match_the_stored_fingerprints() {
         std::fs::write(&reference, &text).unwrap();
         return;
     }
-    let stored = std::fs::read_to_string(&reference).expect("tests/fingerprints/reference.txt");
+    let stored = stored();
     let differing: Vec<&str> =
         text.lines().filter(|l| !l.starts_with('#')).filter(|l| !stored.lines().any(|s| s == *l)).collect();
     assert!(

@@ -330,7 +330,7 @@ impl Calendar {
     }
 
     /// The earliest event: (time, particle); (+inf, 0) when there is none.
-    #[inline]
+    #[inline(always)]
     pub fn peek_next<T: EventTimes + ?Sized>(&mut self, times: &T) -> (f64, usize) {
         if self.sets_since_rebuild > 16 * self.n + 1024 {
             self.rebuild(times);

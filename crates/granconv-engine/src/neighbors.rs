@@ -77,7 +77,7 @@ impl ShellGrid {
     }
 
     /// Puts disk i, whose shell centre is `centre`, into a cell.
-    #[inline]
+    #[inline(always)]
     pub fn insert(&mut self, i: usize, cell: usize, centre: [f32; 2]) {
         self.centres[i] = centre;
         let stride = self.slots + 1;
@@ -315,7 +315,7 @@ impl NeighborTable {
         if spilled { &mut self.spill[at..at + len] } else { &mut self.items[at..at + len] }
     }
 
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, i: usize, j: u32) {
         let start = self.head(i);
         let len = self.items[start] as usize;
@@ -334,7 +334,7 @@ impl NeighborTable {
     }
 
     /// Makes `row` disk i's whole list (the other disks' lists unchanged).
-    #[inline]
+    #[inline(always)]
     pub fn set_row(&mut self, i: usize, row: &[u32]) {
         let start = self.head(i);
         let spilled = self.items[start] as usize > self.inline;
@@ -357,7 +357,7 @@ impl NeighborTable {
     }
 
     /// Removes j from i's list (the last entry takes its place).
-    #[inline]
+    #[inline(always)]
     pub fn remove(&mut self, i: usize, j: u32) {
         let list = self.row_mut(i);
         let len = list.len();

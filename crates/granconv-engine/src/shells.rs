@@ -52,6 +52,7 @@ fn morton(x: u32, y: u32) -> u64 {
 impl<K: ParticleKind> Simulation<K> {
     /// Gives disk i a new shell centred on where it is now, and refreshes
     /// the neighbour lists on both sides.
+    #[inline(always)]
     pub(crate) fn rebuild_shell(&mut self, i: usize) {
         if self.periodic {
             let w = self.params.width;
@@ -242,12 +243,14 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// The grid cell of a shell centre (centres stay unwrapped next to their
     /// disk; only the cell is found on the wrapped x).
+    #[inline(always)]
     pub(crate) fn shell_cell(&self, c: [f64; 2]) -> usize {
         let x = if self.periodic { wrap(c[0], self.params.width) } else { c[0] };
         self.grid.cell_at(x, c[1])
     }
 
     /// When disk i leaves its square shell.
+    #[inline(always)]
     pub(crate) fn predict_shell(&mut self, i: usize) {
         let d = *self.disk(i);
         let vx = self.vx(i);

@@ -520,7 +520,36 @@ impl<K: ParticleKind> Simulation<K> {
     }
 
     /// Advance until `stop`, calling the observer at every sampling time.
+    ///
+    /// On an x86-64 CPU with AVX2 and BMI2 (x86-64-v3) the event loop runs
+    /// in a copy compiled for those instructions, chosen once per process
+    /// ([`wide_loop`]); the trajectory is the same bit for bit (no fused
+    /// multiply-add is enabled, and Rust never contracts float arithmetic).
     pub fn run<O: Observer<K>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
+        #[cfg(target_arch = "x86_64")]
+        if wide_loop() {
+            // SAFETY: `wide_loop` checked that this CPU has every feature
+            // `run_x86_64_v3` is compiled for.
+            return unsafe { self.run_x86_64_v3(stop, observer) };
+        }
+        self.run_loop(stop, observer)
+    }
+
+    /// [`Simulation::run`]'s event loop compiled for x86-64-v3: the loop,
+    /// and everything on an event's path, is `#[inline(always)]` into it, so
+    /// all of it gets the wider instruction set (cachegrind at N = 2300:
+    /// 13% fewer instructions than the baseline build).
+    ///
+    /// # Safety
+    /// The CPU must have AVX, AVX2, BMI1, BMI2, LZCNT and POPCNT.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx,avx2,bmi1,bmi2,lzcnt,popcnt")]
+    unsafe fn run_x86_64_v3<O: Observer<K>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
+        self.run_loop(stop, observer)
+    }
+
+    #[inline(always)]
+    fn run_loop<O: Observer<K>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
         loop {
             let c = &self.state.counters;
             let done = match stop {
@@ -628,6 +657,7 @@ impl<K: ParticleKind> Simulation<K> {
         }
     }
 
+    #[inline(always)]
     fn hit_horizontal_wall<O: Observer<K>>(&mut self, i: usize, side: Side, observer: &mut O) {
         let (kind, surface) = match side {
             Side::Bottom => (self.params.bottom, 0.0),
@@ -710,6 +740,7 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// Disks i and j collide now: the pair rule ([`crate::collision`]), the
     /// energy lost booked, both re-predicted.
+    #[inline(always)]
     fn collide(&mut self, i: usize, j: usize) {
         self.advance(i);
         self.advance(j);
@@ -788,6 +819,7 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// Finds all of disk i's candidate events (disk i must be at the
     /// current time) and schedules the earliest.
+    #[inline(always)]
     pub(crate) fn predict(&mut self, i: usize) {
         // walls last: a moving wall's search stops at the disk's next other event
         self.predict_shell(i);
@@ -811,6 +843,7 @@ impl<K: ParticleKind> Simulation<K> {
     /// linear. A moving wall may answer with a time to look again instead
     /// (`EV_RECHECK`); it need not search past the disk's pair and shell
     /// events, which are predicted first.
+    #[inline(always)]
     pub(crate) fn predict_walls(&mut self, i: usize) {
         let d = *self.disk(i);
         let vx = self.vx(i);
@@ -873,6 +906,7 @@ impl<K: ParticleKind> Simulation<K> {
     }
 
     /// The earliest pair collision of disk i with all its neighbours.
+    #[inline(always)]
     pub(crate) fn predict_pairs(&mut self, i: usize) {
         let d = *self.disk(i);
         let mut best_t = f64::INFINITY;
@@ -892,5 +926,110 @@ impl<K: ParticleKind> Simulation<K> {
         d.partner = best;
         d.partner_count = partner_count;
         self.state.disks.events[i].pair = now + best_t;
+    }
+}
+
+/// Whether [`Simulation::run`] takes its x86-64-v3 copy of the event loop:
+/// the CPU has the features (asked once per process) and the environment
+/// variable `GRANCONV_PORTABLE_LOOP` is not set (set, the baseline loop runs:
+/// to compare the two, which give the same trajectory bit for bit).
+#[cfg(target_arch = "x86_64")]
+pub fn wide_loop() -> bool {
+    static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *WIDE.get_or_init(|| {
+        std::arch::is_x86_feature_detected!("avx")
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("bmi1")
+            && std::arch::is_x86_feature_detected!("bmi2")
+            && std::arch::is_x86_feature_detected!("lzcnt")
+            && std::arch::is_x86_feature_detected!("popcnt")
+            && std::env::var_os("GRANCONV_PORTABLE_LOOP").is_none()
+    })
+}
+
+/// Elsewhere there is one event loop.
+#[cfg(not(target_arch = "x86_64"))]
+pub fn wide_loop() -> bool {
+    false
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kind::{Grain, Mixture, Roughness};
+    use crate::plate::{Plate, Waveform};
+
+    fn params(n: usize, sides: SideWalls, bottom: HorizontalWall) -> Params {
+        Params {
+            n,
+            width: 60.0,
+            height: 60.0,
+            gravity: 0.02,
+            restitution: 0.9,
+            bottom,
+            top: HorizontalWall::Elastic,
+            sides,
+            wall_temperature: 1.0,
+            pair_collisions: true,
+            shell: 0.6,
+            seed: 11,
+            tc: 0.0,
+        }
+    }
+
+    /// Everything a trajectory leaves behind, as bits.
+    fn bits<K: ParticleKind>(s: &Simulation<K>) -> Vec<u64> {
+        let mut b = vec![s.time().to_bits(), s.counters().events, s.counters().pair_collisions];
+        b.push(s.counters().dissipated.value().to_bits());
+        b.push(s.counters().injected_bottom.value().to_bits());
+        b.extend(s.ground_state().disks.spins.iter().map(|w| w.to_bits()));
+        for d in s.disk_states() {
+            b.extend([d.x, d.y, d.vx, d.vy].map(f64::to_bits));
+        }
+        b
+    }
+
+    /// The x86-64-v3 copy of the event loop and the baseline one give the
+    /// same trajectory bit for bit (here by calling both directly; the
+    /// fingerprint tests compare whole runs, `GRANCONV_PORTABLE_LOOP` set or
+    /// not).
+    fn both_loops_agree<K: ParticleKind + Clone>(p: Params, kind: K) {
+        let mut a = Simulation::with_kind(p.clone(), kind.clone()).unwrap();
+        let mut b = Simulation::with_kind(p, kind).unwrap();
+        let stop = Stop::PairCollisions(150_000);
+        a.run_loop(stop, &mut ()).unwrap();
+        #[cfg(target_arch = "x86_64")]
+        if wide_loop() {
+            // SAFETY: wide_loop checked the CPU's features.
+            unsafe { b.run_x86_64_v3(stop, &mut ()) }.unwrap();
+        } else {
+            eprintln!("this CPU has no x86-64-v3: only the baseline loop ran");
+            b.run_loop(stop, &mut ()).unwrap();
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        b.run_loop(stop, &mut ()).unwrap();
+        assert!(a.counters().pair_collisions >= 150_000);
+        assert_eq!(bits(&a), bits(&b));
+    }
+
+    #[test]
+    fn both_event_loops_give_the_paper_box_bit_for_bit() {
+        both_loops_agree(params(1000, SideWalls::Elastic, HorizontalWall::Thermal), Monodisperse);
+    }
+
+    #[test]
+    fn both_event_loops_give_a_rough_binary_mixture_in_a_channel_bit_for_bit() {
+        let n = 800;
+        let grains =
+            (0..n).map(|k| if k % 5 == 0 { Grain::new(2.0, 4.0, 1) } else { Grain::new(1.0, 1.0, 0) }).collect();
+        let roughness = Some(Roughness { tangential: 0.5, inertia: 0.5, wall_spin: WallSpin::Thermal });
+        let mix = Mixture { grains, species: 2, pair_restitution: None, roughness };
+        both_loops_agree(params(n, SideWalls::Periodic, HorizontalWall::Thermal), mix);
+    }
+
+    #[test]
+    fn both_event_loops_give_a_vibrating_base_bit_for_bit() {
+        let plate = Plate { amplitude: 0.5, frequency: 0.2, phase: 0.0, waveform: Waveform::Sine, restitution: 1.0 };
+        both_loops_agree(params(1000, SideWalls::Periodic, HorizontalWall::Vibrating(plate)), Monodisperse);
     }
 }
