@@ -287,11 +287,12 @@ impl<K: ParticleKind> Simulation<K> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use crate::boundary::{HorizontalWall, SideWalls};
     use crate::{Params, Simulation, Stop};
 
-    fn params(sides: SideWalls) -> Params {
+    /// A small dilute system (also the base of `simulation.rs`'s tests).
+    pub(crate) fn params(sides: SideWalls) -> Params {
         Params {
             n: 600,
             width: 40.0,

@@ -960,21 +960,7 @@ mod tests {
     use crate::plate::{Plate, Waveform};
 
     fn params(n: usize, sides: SideWalls, bottom: HorizontalWall) -> Params {
-        Params {
-            n,
-            width: 60.0,
-            height: 60.0,
-            gravity: 0.02,
-            restitution: 0.9,
-            bottom,
-            top: HorizontalWall::Elastic,
-            sides,
-            wall_temperature: 1.0,
-            pair_collisions: true,
-            shell: 0.6,
-            seed: 11,
-            tc: 0.0,
-        }
+        Params { n, width: 60.0, height: 60.0, bottom, ..crate::shells::tests::params(sides) }
     }
 
     /// Everything a trajectory leaves behind, as bits.
