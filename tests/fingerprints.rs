@@ -84,8 +84,17 @@ fn fingerprint(dir: &Path) -> Vec<(String, String)> {
 }
 
 fn run_case(case: &str, out: &Path) {
+    run_case_with(case, out, &[]);
+}
+
+/// `run_case` with these environment variables set for the run.
+fn run_case_with(case: &str, out: &Path, env: &[(&str, &str)]) {
     let config = fixtures().join(format!("{case}.toml"));
-    let r = granconv(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"]);
+    let r = Command::new(binary())
+        .envs(env.iter().copied())
+        .args(["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"])
+        .output()
+        .expect("binary runs");
     common::ok(&r);
 }
 
@@ -99,13 +108,7 @@ fn the_portable_event_loop_gives_the_stored_fingerprints() {
     let stored = stored();
     for case in ["box", "vibrating"] {
         let out = tmp.path().join(case);
-        let config = fixtures().join(format!("{case}.toml"));
-        let r = Command::new(binary())
-            .env("GRANCONV_PORTABLE_LOOP", "1")
-            .args(["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"])
-            .output()
-            .expect("binary runs");
-        common::ok(&r);
+        run_case_with(case, &out, &[("GRANCONV_PORTABLE_LOOP", "1")]);
         for (name, hash) in fingerprint(&out) {
             let line = format!("{case} {name} {hash}");
             assert!(stored.lines().any(|s| s == line), "the portable loop differs: {line}");

@@ -535,10 +535,10 @@ impl<K: ParticleKind> Simulation<K> {
         self.run_loop(stop, observer)
     }
 
-    /// [`Simulation::run`]'s event loop compiled for x86-64-v3: the loop,
-    /// and everything on an event's path, is `#[inline(always)]` into it, so
-    /// all of it gets the wider instruction set (cachegrind at N = 2300:
-    /// 13% fewer instructions than the baseline build).
+    /// [`Simulation::run`]'s event loop compiled for x86-64-v3: the loop and
+    /// the steps of an event are `#[inline(always)]` into it, so they get
+    /// the wider instruction set (cachegrind at N = 2300: 13% fewer
+    /// instructions than the baseline build).
     ///
     /// # Safety
     /// The CPU must have AVX, AVX2, BMI1, BMI2, LZCNT and POPCNT.
@@ -936,15 +936,18 @@ impl<K: ParticleKind> Simulation<K> {
 #[cfg(target_arch = "x86_64")]
 pub fn wide_loop() -> bool {
     static WIDE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *WIDE.get_or_init(|| {
-        std::arch::is_x86_feature_detected!("avx")
-            && std::arch::is_x86_feature_detected!("avx2")
-            && std::arch::is_x86_feature_detected!("bmi1")
-            && std::arch::is_x86_feature_detected!("bmi2")
-            && std::arch::is_x86_feature_detected!("lzcnt")
-            && std::arch::is_x86_feature_detected!("popcnt")
-            && std::env::var_os("GRANCONV_PORTABLE_LOOP").is_none()
-    })
+    *WIDE.get_or_init(|| cpu_has_x86_64_v3() && std::env::var_os("GRANCONV_PORTABLE_LOOP").is_none())
+}
+
+/// Whether this CPU has every feature `run_x86_64_v3` is compiled for.
+#[cfg(target_arch = "x86_64")]
+fn cpu_has_x86_64_v3() -> bool {
+    std::arch::is_x86_feature_detected!("avx")
+        && std::arch::is_x86_feature_detected!("avx2")
+        && std::arch::is_x86_feature_detected!("bmi1")
+        && std::arch::is_x86_feature_detected!("bmi2")
+        && std::arch::is_x86_feature_detected!("lzcnt")
+        && std::arch::is_x86_feature_detected!("popcnt")
 }
 
 /// Elsewhere there is one event loop.
@@ -984,9 +987,11 @@ mod tests {
         let mut b = Simulation::with_kind(p, kind).unwrap();
         let stop = Stop::PairCollisions(150_000);
         a.run_loop(stop, &mut ()).unwrap();
+        // the CPU's features, not `wide_loop`: GRANCONV_PORTABLE_LOOP in the
+        // test's environment must not turn this into baseline against baseline
         #[cfg(target_arch = "x86_64")]
-        if wide_loop() {
-            // SAFETY: wide_loop checked the CPU's features.
+        if cpu_has_x86_64_v3() {
+            // SAFETY: the CPU has every feature run_x86_64_v3 needs.
             unsafe { b.run_x86_64_v3(stop, &mut ()) }.unwrap();
         } else {
             eprintln!("this CPU has no x86-64-v3: only the baseline loop ran");
