@@ -127,6 +127,10 @@ pub struct Simulation<K: ParticleKind = Monodisperse> {
     /// Whether it also prefetches the shell centres in a rebuild's cells
     /// (`CENTRES_AHEAD_FROM` disks and more).
     pub(crate) prefetch_centres: bool,
+    /// Whether the event loop running is the x86-64-v3 copy, whose pair
+    /// predictions take four pairs in one AVX register (set only while it
+    /// runs).
+    pub(crate) wide: bool,
 }
 
 impl Simulation<Monodisperse> {
@@ -268,6 +272,7 @@ impl<K: ParticleKind> Simulation<K> {
             moving_wall: params.bottom.reach() > 0.0 || params.top.reach() > 0.0,
             prefetch: n >= PREFETCH_FROM,
             prefetch_centres: n >= CENTRES_AHEAD_FROM,
+            wide: false,
             calendar: Calendar::new(n),
             grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
             neighbors: NeighborTable::new(n),
@@ -545,7 +550,10 @@ impl<K: ParticleKind> Simulation<K> {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,avx2,bmi1,bmi2,lzcnt,popcnt")]
     unsafe fn run_x86_64_v3<O: Observer<K>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
-        self.run_loop(stop, observer)
+        self.wide = true;
+        let done = self.run_loop(stop, observer);
+        self.wide = false;
+        done
     }
 
     #[inline(always)]
@@ -892,6 +900,14 @@ impl<K: ParticleKind> Simulation<K> {
     /// (+inf when they never do).
     #[inline(always)]
     pub(crate) fn pair_time(&self, d: &Disk, i: usize, j: usize) -> (f64, bool) {
+        let [dx, dy, dvx, dvy, sigma2] = self.relative_motion(d, i, j);
+        pair_collision_candidate(dx, dy, dvx, dvy, sigma2)
+    }
+
+    /// Disk i's (`d`) position and velocity relative to disk j's at the
+    /// current time, and their contact distance squared.
+    #[inline(always)]
+    fn relative_motion(&self, d: &Disk, i: usize, j: usize) -> [f64; 5] {
         let now = self.state.now;
         let (g, half_g) = (self.params.gravity, self.half_g);
         let o = self.disk(j);
@@ -902,7 +918,7 @@ impl<K: ParticleKind> Simulation<K> {
         let dvx = self.vx(i) - ovx;
         let dvy = d.vy - (o.vy - g * dt);
         let contact = self.kind().contact(i, j);
-        pair_collision_candidate(dx, dy, dvx, dvy, contact * contact)
+        [dx, dy, dvx, dvy, contact * contact]
     }
 
     /// The earliest pair collision of disk i with all its neighbours.
@@ -913,12 +929,31 @@ impl<K: ParticleKind> Simulation<K> {
         let mut best = EV_NONE;
         let mut partner_count = 0;
         if self.params.pair_collisions {
-            for &j in self.neighbors.of(i) {
-                let (t, hit) = self.pair_time(&d, i, j as usize);
-                let earlier = hit & (t < best_t);
-                best_t = if earlier { t } else { best_t };
-                best = if earlier { j } else { best };
-                partner_count = if earlier { self.disk(j as usize).count } else { partner_count };
+            // four neighbours at a time, lanes past the list's end given
+            // disk i itself (b = 0: never a hit); the earliest then taken
+            // lane by lane in the list's order, as one by one
+            for group in self.neighbors.of(i).chunks(LANES) {
+                let mut js = [i as u32; LANES];
+                js[..group.len()].copy_from_slice(group);
+                // `pair_time`'s relative motion, lane by lane
+                let mut rel = PairLanes::default();
+                for (k, &j) in js.iter().enumerate() {
+                    [rel.dx[k], rel.dy[k], rel.dvx[k], rel.dvy[k], rel.sigma2[k]] =
+                        self.relative_motion(&d, i, j as usize);
+                }
+                let (t, hit) = if self.wide {
+                    // SAFETY: `wide` is set only while the x86-64-v3 loop
+                    // runs, on a CPU with AVX
+                    unsafe { rel.candidates_avx() }
+                } else {
+                    rel.candidates()
+                };
+                for k in 0..LANES {
+                    let earlier = hit[k] & (t[k] < best_t);
+                    best_t = if earlier { t[k] } else { best_t };
+                    best = if earlier { js[k] } else { best };
+                    partner_count = if earlier { self.disk(js[k] as usize).count } else { partner_count };
+                }
             }
         }
         let now = self.state.now;
@@ -926,6 +961,71 @@ impl<K: ParticleKind> Simulation<K> {
         d.partner = best;
         d.partner_count = partner_count;
         self.state.disks.events[i].pair = now + best_t;
+    }
+}
+
+/// Neighbours whose pair times [`Simulation::predict_pairs`] finds together.
+const LANES: usize = 4;
+
+/// The relative positions and velocities of four pairs (and their contact
+/// distances squared), for [`pair_collision_candidate`] of all four.
+#[derive(Default)]
+struct PairLanes {
+    dx: [f64; LANES],
+    dy: [f64; LANES],
+    dvx: [f64; LANES],
+    dvy: [f64; LANES],
+    sigma2: [f64; LANES],
+}
+
+impl PairLanes {
+    /// Each pair's (time, hit), one by one.
+    #[inline(always)]
+    fn candidates(&self) -> ([f64; LANES], [bool; LANES]) {
+        let mut t = [0.0; LANES];
+        let mut hit = [false; LANES];
+        for k in 0..LANES {
+            (t[k], hit[k]) = pair_collision_candidate(self.dx[k], self.dy[k], self.dvx[k], self.dvy[k], self.sigma2[k]);
+        }
+        (t, hit)
+    }
+
+    /// The same in one AVX register a quantity: each lane the scalar
+    /// code's operations in its order, so the same bits (`vmaxpd` with 0 as
+    /// its second operand is `f64::max(x, 0.0)`, a NaN giving 0; where it
+    /// gives −0 and the scalar maximum may give +0, the pair is no hit, b =
+    /// 0, or its time is 0 either way). Tested bit for bit against
+    /// [`PairLanes::candidates`], and through both event loops.
+    ///
+    /// # Safety
+    /// The CPU must have AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    #[inline]
+    unsafe fn candidates_avx(&self) -> ([f64; LANES], [bool; LANES]) {
+        use core::arch::x86_64::*;
+        // SAFETY: each array is four f64
+        let load = |a: &[f64; LANES]| unsafe { _mm256_loadu_pd(a.as_ptr()) };
+        let (dx, dy, dvx, dvy) = (load(&self.dx), load(&self.dy), load(&self.dvx), load(&self.dvy));
+        let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+        let zero = _mm256_setzero_pd();
+        let b = add(mul(dx, dvx), mul(dy, dvy));
+        let c = sub(add(mul(dx, dx), mul(dy, dy)), load(&self.sigma2));
+        let v2 = add(mul(dvx, dvx), mul(dvy, dvy));
+        let disc = sub(mul(b, b), mul(v2, c));
+        let root = add(_mm256_xor_pd(b, _mm256_set1_pd(-0.0)), _mm256_sqrt_pd(_mm256_max_pd(disc, zero)));
+        let t = _mm256_max_pd(_mm256_div_pd(c, root), zero);
+        let hit = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(b, zero), _mm256_cmp_pd::<_CMP_GE_OQ>(disc, zero));
+        let mut out = [0.0; LANES];
+        // SAFETY: four f64
+        unsafe { _mm256_storeu_pd(out.as_mut_ptr(), t) };
+        let mask = _mm256_movemask_pd(hit);
+        (out, std::array::from_fn(|k| mask >> k & 1 != 0))
+    }
+
+    #[cfg(not(target_arch = "x86_64"))]
+    unsafe fn candidates_avx(&self) -> ([f64; LANES], [bool; LANES]) {
+        self.candidates()
     }
 }
 
@@ -976,6 +1076,70 @@ mod tests {
             b.extend([d.x, d.y, d.vx, d.vy].map(f64::to_bits));
         }
         b
+    }
+
+    /// Four pairs in one AVX register give each pair's scalar time and hit
+    /// bit for bit: random approaching and receding pairs, grazing ones
+    /// (discriminant 0), overlapping ones, b = 0 (a disk with itself),
+    /// signed zeros, tiny and huge values. Times may differ only as +0
+    /// against −0 (`f64::max` may return either zero).
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn four_pairs_at_once_give_each_pair_s_bits() {
+        if !std::arch::is_x86_feature_detected!("avx") {
+            eprintln!("this CPU has no AVX: nothing to compare");
+            return;
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rand = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let special = [0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300, 1e300, 0.5, f64::MIN_POSITIVE];
+        let mut pick = |k: u32| -> f64 {
+            match k % 4 {
+                0 => special[(rand() * special.len() as f64) as usize % special.len()],
+                _ => (rand() - 0.5) * 8.0,
+            }
+        };
+        let mut checked = [0usize; 2];
+        for round in 0..200_000u32 {
+            let mut lanes = PairLanes::default();
+            for k in 0..LANES {
+                let r = round.wrapping_mul(31).wrapping_add(k as u32);
+                lanes.dx[k] = pick(r);
+                lanes.dy[k] = pick(r / 4);
+                lanes.dvx[k] = pick(r / 16);
+                lanes.dvy[k] = pick(r / 64);
+                lanes.sigma2[k] = [1.0, 0.81, 2.25][k % 3];
+            }
+            if round % 7 == 0 {
+                // grazing: relative velocity along the normal to the offset
+                // at exactly the contact distance
+                lanes.dx[0] = 1.0;
+                lanes.dy[0] = 0.0;
+                lanes.dvx[0] = 0.0;
+                lanes.sigma2[0] = 1.0;
+                // a disk with itself
+                lanes.dx[1] = 0.0;
+                lanes.dy[1] = 0.0;
+                lanes.dvx[1] = 0.0;
+                lanes.dvy[1] = 0.0;
+            }
+            let (t, hit) = lanes.candidates();
+            // SAFETY: the CPU has AVX
+            let (t_avx, hit_avx) = unsafe { lanes.candidates_avx() };
+            assert_eq!(hit, hit_avx, "round {round}");
+            for k in 0..LANES {
+                let same = t[k].to_bits() == t_avx[k].to_bits() || (t[k] == 0.0 && t_avx[k] == 0.0);
+                assert!(same, "round {round} lane {k}: {} against {}", t[k], t_avx[k]);
+                checked[hit[k] as usize] += 1;
+            }
+        }
+        // both kinds of pair were met often
+        assert!(checked[0] > 100_000 && checked[1] > 100_000, "{checked:?}");
     }
 
     /// The x86-64-v3 copy of the event loop and the baseline one give the
