@@ -624,7 +624,8 @@ mod tests {
             for step in 0..steps {
                 let (split, base) = (cal.cal.split, cal.cal.base);
                 let (t, i) = cal.peek_next();
-                splits += cal.cal.split - split;
+                // (a rebuild at the peek starts the rings again, lower)
+                splits += cal.cal.split.saturating_sub(split);
                 turns += (cal.cal.base != base) as u32;
                 let (bt, bi) = brute_min(&times);
                 assert_eq!((t, i), (bt, bi), "n = {n}, step {step}");

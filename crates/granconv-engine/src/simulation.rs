@@ -930,8 +930,10 @@ impl<K: ParticleKind> Simulation<K> {
         let mut partner_count = 0;
         if self.params.pair_collisions {
             // four neighbours at a time, lanes past the list's end given
-            // disk i itself (b = 0: never a hit); the earliest then taken
-            // lane by lane in the list's order, as one by one
+            // disk i itself (at the current time, so every difference is 0
+            // and b = 0: never a hit); the earliest then taken lane by lane
+            // in the list's order, as one by one
+            debug_assert!(d.t == self.state.now, "pairs are predicted from the current time");
             for group in self.neighbors.of(i).chunks(LANES) {
                 let mut js = [i as u32; LANES];
                 js[..group.len()].copy_from_slice(group);
