@@ -39,7 +39,12 @@ fn binary() -> PathBuf {
 }
 
 fn granconv(args: &[&str]) -> Output {
-    Command::new(binary()).args(args).output().expect("binary runs")
+    granconv_with(args, &[])
+}
+
+/// `granconv` with these environment variables set for the run.
+fn granconv_with(args: &[&str], env: &[(&str, &str)]) -> Output {
+    Command::new(binary()).envs(env.iter().copied()).args(args).output().expect("binary runs")
 }
 
 fn stored() -> String {
@@ -90,11 +95,7 @@ fn run_case(case: &str, out: &Path) {
 /// `run_case` with these environment variables set for the run.
 fn run_case_with(case: &str, out: &Path, env: &[(&str, &str)]) {
     let config = fixtures().join(format!("{case}.toml"));
-    let r = Command::new(binary())
-        .envs(env.iter().copied())
-        .args(["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"])
-        .output()
-        .expect("binary runs");
+    let r = granconv_with(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "--no-plots", "-q"], env);
     common::ok(&r);
 }
 

@@ -1092,13 +1092,8 @@ mod tests {
             eprintln!("this CPU has no AVX: nothing to compare");
             return;
         }
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rand = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut rand = move || rng.random::<f64>();
         let special = [0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300, 1e300, 0.5, f64::MIN_POSITIVE];
         let mut pick = |k: u32| -> f64 {
             match k % 4 {
