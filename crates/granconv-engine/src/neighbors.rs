@@ -12,6 +12,9 @@
 //! about 70% of events). This is the square-shell variant of the
 //! neighbour-list EDMD of Smallenburg and of Isobe's exclusive grid.
 
+/// Disks a grid cell holds before the grid grows.
+const FIRST_SLOTS: usize = 7;
+
 /// Disks binned by the cell of their shell centre. Cells are row-major;
 /// each is a fixed run of `slots + 1` u32 in one flat array (the count,
 /// then the disks' indices), 32 bytes for up to seven disks, so two cells
@@ -44,7 +47,7 @@ impl ShellGrid {
     pub fn new(n: usize, width: f64, height: f64, min_side: f64, periodic_x: bool) -> Self {
         let nx = ((width / min_side).floor() as usize).max(1);
         let ny = ((height / min_side).floor() as usize).max(1);
-        let slots = 7;
+        let slots = FIRST_SLOTS;
         ShellGrid {
             nx,
             ny,
@@ -142,7 +145,41 @@ impl ShellGrid {
                 ncols += 1;
             }
         }
-        for y in cy.saturating_sub(1)..(cy + 2).min(ny) {
+        let rows = cy.saturating_sub(1)..(cy + 2).min(ny);
+        if self.slots == FIRST_SLOTS {
+            // the cells' disks gathered first, each cell's slots copied
+            // whole (a fixed-size copy) where its count says the next
+            // cell's go: then one loop over them all, not one a cell (a
+            // cell holds about one disk: a loop a cell is a loop exit a
+            // cell to predict)
+            let mut found = [0u32; 9 * FIRST_SLOTS];
+            let mut at = 0;
+            let mut gather = |c: usize| {
+                let cell = &self.cells[c * stride..c * stride + 1 + FIRST_SLOTS];
+                found[at..at + FIRST_SLOTS].copy_from_slice(&cell[1..]);
+                at += cell[0] as usize;
+            };
+            if rows.len() == 3 && ncols == 3 {
+                // away from the edges (most cells): nine cells in a fixed
+                // order, no loop to exit
+                for y in [rows.start, rows.start + 1, rows.start + 2] {
+                    for x in cols {
+                        gather(y * nx + x);
+                    }
+                }
+            } else {
+                for y in rows {
+                    for &x in &cols[..ncols] {
+                        gather(y * nx + x);
+                    }
+                }
+            }
+            for &k in &found[..at] {
+                f(k, self.centres[k as usize]);
+            }
+            return;
+        }
+        for y in rows {
             for &x in &cols[..ncols] {
                 let base = (y * nx + x) * stride;
                 let count = self.cells[base] as usize;
@@ -356,15 +393,45 @@ impl NeighborTable {
         self.items[start] = row.len() as u32;
     }
 
+    /// [`NeighborTable::set_row`] for a list of `len` ≤ 8 given in a
+    /// padded array: where the row is inline and the copy fits, the array's
+    /// first 8 (or 7) entries are copied whole, a fixed-size copy (slots
+    /// past the length are not entries).
+    #[inline(always)]
+    pub fn set_short_row(&mut self, i: usize, row: &[u32; 8], len: usize) {
+        let start = self.head(i);
+        if self.items[start] as usize <= self.inline {
+            if self.inline >= 8 {
+                self.items[start + 1..start + 9].copy_from_slice(row);
+                self.items[start] = len as u32;
+                return;
+            }
+            if self.inline == 7 && len <= 7 {
+                self.items[start + 1..start + 8].copy_from_slice(&row[..7]);
+                self.items[start] = len as u32;
+                return;
+            }
+        }
+        self.set_row(i, &row[..len]);
+    }
+
     /// Removes j from i's list (the last entry takes its place).
     #[inline(always)]
     pub fn remove(&mut self, i: usize, j: u32) {
-        let list = self.row_mut(i);
-        let len = list.len();
+        let (spilled, at, len) = self.locate(i);
         let mut pos = usize::MAX;
-        for (k, &item) in list.iter().enumerate() {
-            pos = if item == j { k } else { pos };
+        if spilled {
+            for (k, &item) in self.spill[at..at + len].iter().enumerate() {
+                pos = if item == j { k } else { pos };
+            }
+        } else {
+            // every slot of the inline row, those past the length masked
+            // out: a fixed number of steps, no loop exit to guess
+            for (k, &item) in self.items[at..at + self.inline].iter().enumerate() {
+                pos = if (item == j) & (k < len) { k } else { pos };
+            }
         }
+        let list = if spilled { &mut self.spill[at..at + len] } else { &mut self.items[at..at + len] };
         if pos != usize::MAX {
             list[pos] = list[len - 1];
             let start = self.head(i);
@@ -426,11 +493,18 @@ mod tests {
 
     #[test]
     fn a_list_spills_out_of_its_row_and_back_in_the_same_order() {
+        for inline in [7, 15] {
+            a_list_spills_and_comes_back(inline);
+        }
+    }
+
+    fn a_list_spills_and_comes_back(inline: usize) {
         // against a plain Vec per disk doing the same pushes, swap-removes
-        // and whole-row writes: lengths crossing the inline row both ways,
-        // a list outgrowing the spill rows, renumbering
+        // and whole-row writes (of slices and of padded arrays): lengths
+        // crossing the inline row both ways, a list outgrowing the spill
+        // rows, renumbering
         let n = 5;
-        let mut t = NeighborTable::with_inline(n, 7);
+        let mut t = NeighborTable::with_inline(n, inline);
         let mut want: Vec<Vec<u32>> = vec![Vec::new(); n];
         let mut state = 7u64;
         let mut rand = |m: u64| {
@@ -460,7 +534,13 @@ mod tests {
                     t.set_row(i, &row);
                     want[i] = row;
                 }
-                _ => {}
+                _ => {
+                    // a short row in a padded array, its pads unlike any entry
+                    let len = rand(9) as usize;
+                    let padded: [u32; 8] = std::array::from_fn(|k| if k < len { rand(1000) as u32 } else { 7777 });
+                    t.set_short_row(i, &padded, len);
+                    want[i] = padded[..len].to_vec();
+                }
             }
             if step == 10_000 {
                 // one very long list: the spill rows widen
@@ -514,6 +594,38 @@ mod tests {
         seen.clear();
         g.for_each_around(g.cell_at(0.5, 5.0), |k, _| seen.push(k));
         assert!(seen.is_empty());
+    }
+
+    #[test]
+    fn gathering_the_cells_first_keeps_the_scan_order() {
+        // the same grid grown (wider slots: the scan cell by cell) lists
+        // the same disks in the same order, around every cell, both
+        // boundaries
+        use rand::rngs::Xoshiro256PlusPlus;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        for periodic in [false, true] {
+            let mut g = ShellGrid::new(2000, 20.0, 20.0, 2.0, periodic);
+            let mut i = 0;
+            for cell in 0..100 {
+                for _ in 0..rng.random_range(0..8) {
+                    g.insert(i, cell, [i as f32, 0.0]);
+                    i += 1;
+                }
+            }
+            let mut wide = g.clone();
+            wide.grow();
+            assert!(g.slots == FIRST_SLOTS && wide.slots > FIRST_SLOTS);
+            let mut longest = 0;
+            for cell in 0..100 {
+                let (mut a, mut b) = (vec![], vec![]);
+                g.for_each_around(cell, |k, c| a.push((k, c)));
+                wide.for_each_around(cell, |k, c| b.push((k, c)));
+                assert_eq!(a, b, "around cell {cell}");
+                longest = longest.max(a.len());
+            }
+            assert!(longest > 40, "{longest}");
+        }
     }
 
     #[test]

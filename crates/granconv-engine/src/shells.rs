@@ -28,6 +28,57 @@ pub(crate) fn centre_ahead(x: f64, y: f64, vx: f64, vy: f64, lead: f64) -> (f64,
     (x + lead * vx, y + lead * vy)
 }
 
+/// The longest lists [`Simulation::relink_short`] takes (the paper's box
+/// has 4.6 neighbours on average, N = 10⁶ 3.7).
+pub(crate) const SHORT: usize = 8;
+
+/// For two lists padded to [`SHORT`] entries: whether each entry of `a` is
+/// in `b`, and each entry of `b` in `a` (every pair compared: a fixed
+/// number of steps, which vectorises).
+#[inline(always)]
+fn membership(a: &[u32; SHORT], b: &[u32; SHORT]) -> ([bool; SHORT], [bool; SHORT]) {
+    let mut a_in_b = [false; SHORT];
+    let mut b_in_a = [false; SHORT];
+    for l in 0..SHORT {
+        for k in 0..SHORT {
+            a_in_b[k] |= a[k] == b[l];
+            b_in_a[k] |= b[k] == a[l];
+        }
+    }
+    (a_in_b, b_in_a)
+}
+
+/// The pad of the old list [`short_diff`] compares: no disk's index.
+const OLD_PAD: u32 = u32::MAX;
+/// The pad of the new list: no disk's index, nor the old list's pad.
+const NEW_PAD: u32 = u32::MAX - 1;
+
+/// What a rebuild changes: the neighbours gained (in the new list's order)
+/// and lost (in the old list's), the first `n_gained` and `n_lost` of each.
+struct Diff {
+    gained: [u32; SHORT],
+    n_gained: usize,
+    lost: [u32; SHORT],
+    n_lost: usize,
+}
+
+/// The entries of `new` (its first `count`, the rest [`NEW_PAD`]) not in
+/// `old`, and those of `old` not in `new`, both at most [`SHORT`] long, in
+/// a fixed number of steps: no branch on the lists' contents.
+#[inline(always)]
+fn short_diff(old: &[u32], new: &[u32; SHORT], count: usize) -> Diff {
+    let a: [u32; SHORT] = std::array::from_fn(|k| old.get(k).copied().unwrap_or(OLD_PAD));
+    let (a_in_b, b_in_a) = membership(&a, new);
+    let mut d = Diff { gained: [0; SHORT], n_gained: 0, lost: [0; SHORT], n_lost: 0 };
+    for k in 0..SHORT {
+        d.gained[d.n_gained % SHORT] = new[k];
+        d.n_gained += ((k < count) & !b_in_a[k]) as usize;
+        d.lost[d.n_lost % SHORT] = a[k];
+        d.n_lost += ((k < old.len()) & !a_in_b[k]) as usize;
+    }
+    d
+}
+
 /// Whether a short list holds j (a whole pass without an early exit: the
 /// lists are a few entries long, and the loop vectorises).
 #[inline(always)]
@@ -85,24 +136,34 @@ impl<K: ParticleKind> Simulation<K> {
         // the new neighbours, then only the changes written to the others'
         // lists: most neighbours stay (the shell moves about a disk
         // diameter), and their rows are not touched at all
+        let mut scratch = std::mem::take(&mut self.new_neighbors);
+        let count = self.find_neighbors(i, cell, c, &mut scratch);
+        if count <= SHORT && self.neighbors.of(i).len() <= SHORT {
+            self.relink_short(i, &scratch[..count]);
+        } else {
+            self.relink(i, &scratch[..count]);
+        }
+        self.new_neighbors = scratch;
+        self.repredict_cut_wall_search(i);
+        self.schedule(i);
+    }
+
+    /// Disk i's new list is `new`: the neighbours it lost and gained are
+    /// found, i taken out of the lost ones' rows and put into the gained
+    /// ones', the list written, and the pairs with the gained neighbours
+    /// predicted (with its shell exit). Any lengths.
+    #[inline(always)]
+    fn relink(&mut self, i: usize, new: &[u32]) {
         let mut old = std::mem::take(&mut self.old_neighbors);
         old.clear();
         old.extend_from_slice(self.neighbors.of(i));
-        let mut scratch = std::mem::take(&mut self.new_neighbors);
-        let count = self.find_neighbors(i, cell, c, &mut scratch);
-        let new = &scratch[..count];
         // the neighbours gained, in the new list's order; at large N their
         // rows and records are asked for now, to arrive while the lost ones
         // are taken out
         let mut gained = std::mem::take(&mut self.gained_neighbors);
         gained.clear();
         gained.extend(new.iter().copied().filter(|&j| !holds(&old, j)));
-        if self.prefetch {
-            for &j in &gained {
-                prefetch(self.neighbors.row_start(j as usize));
-                prefetch(self.disk(j as usize));
-            }
-        }
+        self.prefetch_gained(&gained);
         for &j in &old {
             if !holds(new, j) {
                 self.neighbors.remove(j as usize, i as u32);
@@ -115,10 +176,42 @@ impl<K: ParticleKind> Simulation<K> {
         self.predict_shell(i);
         self.predict_new_pairs(i, &gained);
         self.old_neighbors = old;
-        self.new_neighbors = scratch;
         self.gained_neighbors = gained;
-        self.repredict_cut_wall_search(i);
-        self.schedule(i);
+    }
+
+    /// [`Simulation::relink`] for an old and a new list of at most
+    /// [`SHORT`] disks each, the common case: each list in a fixed array,
+    /// every entry of one compared with every entry of the other at once (a
+    /// fixed number of steps, so no branch waits on the lists' lengths or
+    /// contents), and the same edits in the same order.
+    #[inline(always)]
+    fn relink_short(&mut self, i: usize, new: &[u32]) {
+        let count = new.len();
+        let b: [u32; SHORT] = std::array::from_fn(|k| new.get(k).copied().unwrap_or(NEW_PAD));
+        let Diff { gained, n_gained, lost, n_lost } = short_diff(self.neighbors.of(i), &b, count);
+        let gained = &gained[..n_gained];
+        self.prefetch_gained(gained);
+        for &j in &lost[..n_lost] {
+            self.neighbors.remove(j as usize, i as u32);
+        }
+        for &j in gained {
+            self.neighbors.push(j as usize, i as u32);
+        }
+        self.neighbors.set_short_row(i, &b, count);
+        self.predict_shell(i);
+        self.predict_new_pairs(i, gained);
+    }
+
+    /// At large N, asks for the rows and records of a rebuild's gained
+    /// neighbours, which it is about to edit and read.
+    #[inline(always)]
+    fn prefetch_gained(&self, gained: &[u32]) {
+        if self.prefetch {
+            for &j in gained {
+                prefetch(self.neighbors.row_start(j as usize));
+                prefetch(self.disk(j as usize));
+            }
+        }
     }
 
     /// After a rebuild the disk has a new horizon: a moving wall's search
@@ -288,8 +381,42 @@ impl<K: ParticleKind> Simulation<K> {
 
 #[cfg(test)]
 pub(crate) mod tests {
+    use super::{NEW_PAD, SHORT, holds, short_diff};
     use crate::boundary::{HorizontalWall, SideWalls};
     use crate::{Params, Simulation, Stop};
+
+    #[test]
+    fn the_fixed_width_diff_finds_what_the_list_filters_find() {
+        // random old and new lists of 0..=8 distinct disks drawn from few,
+        // so that they share some, against the filters of `relink`
+        use rand::rngs::Xoshiro256PlusPlus;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let draw = |len: usize, rng: &mut Xoshiro256PlusPlus| {
+            let mut v: Vec<u32> = Vec::new();
+            while v.len() < len {
+                let j = rng.random_range(0..12u32);
+                if !v.contains(&j) {
+                    v.push(j);
+                }
+            }
+            v
+        };
+        let (mut shared, mut disjoint) = (0, 0);
+        for _ in 0..20_000 {
+            let (m, n) = (rng.random_range(0..=SHORT), rng.random_range(0..=SHORT));
+            let (old, new) = (draw(m, &mut rng), draw(n, &mut rng));
+            let padded: [u32; SHORT] = std::array::from_fn(|k| new.get(k).copied().unwrap_or(NEW_PAD));
+            let d = short_diff(&old, &padded, n);
+            let gained: Vec<u32> = new.iter().copied().filter(|&j| !holds(&old, j)).collect();
+            let lost: Vec<u32> = old.iter().copied().filter(|&j| !holds(&new, j)).collect();
+            assert_eq!(&d.gained[..d.n_gained], &gained[..], "old {old:?} new {new:?}");
+            assert_eq!(&d.lost[..d.n_lost], &lost[..], "old {old:?} new {new:?}");
+            shared += (gained.len() < n && n > 0) as usize;
+            disjoint += (gained.len() == n && lost.len() == m && m > 0 && n > 0) as usize;
+        }
+        assert!(shared > 1000 && disjoint > 100, "{shared} {disjoint}");
+    }
 
     /// A small dilute system (also the base of `simulation.rs`'s tests).
     pub(crate) fn params(sides: SideWalls) -> Params {

@@ -934,9 +934,9 @@ impl<K: ParticleKind> Simulation<K> {
             // and b = 0: never a hit); the earliest then taken lane by lane
             // in the list's order, as one by one
             debug_assert!(d.t == self.state.now, "pairs are predicted from the current time");
-            for group in self.neighbors.of(i).chunks(LANES) {
-                let mut js = [i as u32; LANES];
-                js[..group.len()].copy_from_slice(group);
+            let (groups, rest) = self.neighbors.of(i).as_chunks::<LANES>();
+            let last = (!rest.is_empty()).then(|| std::array::from_fn(|k| rest.get(k).copied().unwrap_or(i as u32)));
+            for js in groups.iter().copied().chain(last) {
                 // `pair_time`'s relative motion, lane by lane
                 let mut rel = PairLanes::default();
                 for (k, &j) in js.iter().enumerate() {
