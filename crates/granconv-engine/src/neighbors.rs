@@ -15,6 +15,16 @@
 /// Disks a grid cell holds before the grid grows.
 const FIRST_SLOTS: usize = 7;
 
+/// The longest list [`NeighborTable::set_short_row`] takes in a padded
+/// array (the paper's box has 4.6 neighbours on average, N = 10⁶ 3.7).
+pub(crate) const SHORT: usize = 8;
+
+/// The first N entries of a list, the rest filled with `pad`.
+#[inline(always)]
+pub(crate) fn padded<const N: usize>(list: &[u32], pad: u32) -> [u32; N] {
+    std::array::from_fn(|k| list.get(k).copied().unwrap_or(pad))
+}
+
 /// Disks binned by the cell of their shell centre. Cells are row-major;
 /// each is a fixed run of `slots + 1` u32 in one flat array (the count,
 /// then the disks' indices), 32 bytes for up to seven disks, so two cells
@@ -393,16 +403,16 @@ impl NeighborTable {
         self.items[start] = row.len() as u32;
     }
 
-    /// [`NeighborTable::set_row`] for a list of `len` ≤ 8 given in a
-    /// padded array: where the row is inline and the copy fits, the array's
-    /// first 8 (or 7) entries are copied whole, a fixed-size copy (slots
-    /// past the length are not entries).
+    /// [`NeighborTable::set_row`] for a list of `len` ≤ 8 (`SHORT`) given
+    /// in a padded array: where the row is inline and the copy fits, the
+    /// array's first 8 (or 7) entries are copied whole, a fixed-size copy
+    /// (slots past the length are not entries).
     #[inline(always)]
-    pub fn set_short_row(&mut self, i: usize, row: &[u32; 8], len: usize) {
+    pub fn set_short_row(&mut self, i: usize, row: &[u32; SHORT], len: usize) {
         let start = self.head(i);
         if self.items[start] as usize <= self.inline {
-            if self.inline >= 8 {
-                self.items[start + 1..start + 9].copy_from_slice(row);
+            if self.inline >= SHORT {
+                self.items[start + 1..start + 1 + SHORT].copy_from_slice(row);
                 self.items[start] = len as u32;
                 return;
             }
@@ -537,7 +547,7 @@ mod tests {
                 _ => {
                     // a short row in a padded array, its pads unlike any entry
                     let len = rand(9) as usize;
-                    let padded: [u32; 8] = std::array::from_fn(|k| if k < len { rand(1000) as u32 } else { 7777 });
+                    let padded: [u32; SHORT] = std::array::from_fn(|k| if k < len { rand(1000) as u32 } else { 7777 });
                     t.set_short_row(i, &padded, len);
                     want[i] = padded[..len].to_vec();
                 }

@@ -11,6 +11,7 @@
 use crate::disk::{EV_RECHECK, prefetch};
 use crate::flight::{time_to_fall, time_to_leave_linear, time_to_rise, wrap};
 use crate::kind::ParticleKind;
+use crate::neighbors::{SHORT, padded};
 use crate::simulation::Simulation;
 
 /// How far ahead of a disk its new shell is centred, as a fraction of the
@@ -27,10 +28,6 @@ pub(crate) fn centre_ahead(x: f64, y: f64, vx: f64, vy: f64, lead: f64) -> (f64,
     let lead = lead / vx.abs().max(vy.abs()).max(1e-300);
     (x + lead * vx, y + lead * vy)
 }
-
-/// The longest lists [`Simulation::relink_short`] takes (the paper's box
-/// has 4.6 neighbours on average, N = 10⁶ 3.7).
-pub(crate) const SHORT: usize = 8;
 
 /// For two lists padded to [`SHORT`] entries: whether each entry of `a` is
 /// in `b`, and each entry of `b` in `a` (every pair compared: a fixed
@@ -67,7 +64,7 @@ struct Diff {
 /// a fixed number of steps: no branch on the lists' contents.
 #[inline(always)]
 fn short_diff(old: &[u32], new: &[u32; SHORT], count: usize) -> Diff {
-    let a: [u32; SHORT] = std::array::from_fn(|k| old.get(k).copied().unwrap_or(OLD_PAD));
+    let a: [u32; SHORT] = padded(old, OLD_PAD);
     let (a_in_b, b_in_a) = membership(&a, new);
     let mut d = Diff { gained: [0; SHORT], n_gained: 0, lost: [0; SHORT], n_lost: 0 };
     for k in 0..SHORT {
@@ -187,7 +184,7 @@ impl<K: ParticleKind> Simulation<K> {
     #[inline(always)]
     fn relink_short(&mut self, i: usize, new: &[u32]) {
         let count = new.len();
-        let b: [u32; SHORT] = std::array::from_fn(|k| new.get(k).copied().unwrap_or(NEW_PAD));
+        let b = padded(new, NEW_PAD);
         let Diff { gained, n_gained, lost, n_lost } = short_diff(self.neighbors.of(i), &b, count);
         let gained = &gained[..n_gained];
         self.prefetch_gained(gained);
@@ -381,8 +378,9 @@ impl<K: ParticleKind> Simulation<K> {
 
 #[cfg(test)]
 pub(crate) mod tests {
-    use super::{NEW_PAD, SHORT, holds, short_diff};
+    use super::{NEW_PAD, holds, short_diff};
     use crate::boundary::{HorizontalWall, SideWalls};
+    use crate::neighbors::{SHORT, padded};
     use crate::{Params, Simulation, Stop};
 
     #[test]
@@ -406,8 +404,7 @@ pub(crate) mod tests {
         for _ in 0..20_000 {
             let (m, n) = (rng.random_range(0..=SHORT), rng.random_range(0..=SHORT));
             let (old, new) = (draw(m, &mut rng), draw(n, &mut rng));
-            let padded: [u32; SHORT] = std::array::from_fn(|k| new.get(k).copied().unwrap_or(NEW_PAD));
-            let d = short_diff(&old, &padded, n);
+            let d = short_diff(&old, &padded(&new, NEW_PAD), n);
             let gained: Vec<u32> = new.iter().copied().filter(|&j| !holds(&old, j)).collect();
             let lost: Vec<u32> = old.iter().copied().filter(|&j| !holds(&new, j)).collect();
             assert_eq!(&d.gained[..d.n_gained], &gained[..], "old {old:?} new {new:?}");

@@ -30,7 +30,7 @@ use crate::flight::{pair_collision_candidate, time_to_leave_linear};
 use crate::init::{self, InitError};
 use crate::kind::{Monodisperse, ParticleKind, WallSpin};
 use crate::ledger::Counters;
-use crate::neighbors::{NeighborTable, ShellGrid};
+use crate::neighbors::{NeighborTable, ShellGrid, padded};
 use crate::observer::Observer;
 use crate::state::{DiskSet, EngineState};
 use rand::rngs::Xoshiro256PlusPlus;
@@ -935,7 +935,7 @@ impl<K: ParticleKind> Simulation<K> {
             // in the list's order, as one by one
             debug_assert!(d.t == self.state.now, "pairs are predicted from the current time");
             let (groups, rest) = self.neighbors.of(i).as_chunks::<LANES>();
-            let last = (!rest.is_empty()).then(|| std::array::from_fn(|k| rest.get(k).copied().unwrap_or(i as u32)));
+            let last = (!rest.is_empty()).then(|| padded(rest, i as u32));
             for js in groups.iter().copied().chain(last) {
                 // `pair_time`'s relative motion, lane by lane
                 let mut rel = PairLanes::default();
