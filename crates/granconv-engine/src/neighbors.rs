@@ -12,8 +12,18 @@
 //! about 70% of events). This is the square-shell variant of the
 //! neighbour-list EDMD of Smallenburg and of Isobe's exclusive grid.
 
-/// Disks a grid cell holds before the grid grows.
+/// Disks a grid cell holds before the grid grows (from
+/// `WIDE_CELLS_BELOW` disks).
 const FIRST_SLOTS: usize = 7;
+/// Disks a grid cell holds from the start below `WIDE_CELLS_BELOW` disks.
+const WIDE_SLOTS: usize = 2 * FIRST_SLOTS + 1;
+/// Disks below which a grid's cells hold `WIDE_SLOTS` from the start: in
+/// the paper's box some cell gets an eighth shell centre during `granconv
+/// bench`'s warm-up, and a grid of seven slots, grown to fifteen, was then
+/// scanned cell by cell for the rest of the run, not by
+/// [`ShellGrid::gathered`] (1.075× at N = 2300 once it starts at fifteen).
+/// From here on 32-byte cells keep the grid at 37 bytes a disk.
+const WIDE_CELLS_BELOW: usize = 50_000;
 
 /// The longest list [`NeighborTable::set_short_row`] takes in a padded
 /// array (the paper's box has 4.6 neighbours on average, N = 10⁶ 3.7).
@@ -27,13 +37,15 @@ pub(crate) fn padded<const N: usize>(list: &[u32], pad: u32) -> [u32; N] {
 
 /// Disks binned by the cell of their shell centre. Cells are row-major;
 /// each is a fixed run of `slots + 1` u32 in one flat array (the count,
-/// then the disks' indices), 32 bytes for up to seven disks, so two cells
-/// share a cache line and a 3 × 3 scan reads three short runs of
-/// consecutive memory. The 3 × 3 neighbourhood is worked out per call (x
-/// wrapping when periodic), not stored. The centres themselves stay in the
-/// disks' records: the grid only says who is where. A cell that overflows
-/// doubles every cell's slots (rarely: a 2.2σ cell holds about one shell
-/// centre at the paper's density).
+/// then the disks' indices), 32 bytes for up to seven disks, two cells a
+/// cache line (64 bytes for up to fifteen below `WIDE_CELLS_BELOW`
+/// disks), so a 3 × 3 scan reads three short runs of consecutive memory.
+/// The 3 × 3 neighbourhood is worked out per call (x wrapping when
+/// periodic), not stored. The grid keeps a copy of the shell centres by
+/// disk index: it says who is where. A cell that overflows doubles every
+/// cell's slots (a 2.2σ cell holds about one shell centre on average at
+/// the paper's density, but some cell of the paper's box fills past
+/// seven).
 #[derive(Clone, Debug)]
 pub struct ShellGrid {
     nx: usize,
@@ -57,7 +69,7 @@ impl ShellGrid {
     pub fn new(n: usize, width: f64, height: f64, min_side: f64, periodic_x: bool) -> Self {
         let nx = ((width / min_side).floor() as usize).max(1);
         let ny = ((height / min_side).floor() as usize).max(1);
-        let slots = FIRST_SLOTS;
+        let slots = if n < WIDE_CELLS_BELOW { WIDE_SLOTS } else { FIRST_SLOTS };
         ShellGrid {
             nx,
             ny,
@@ -156,38 +168,10 @@ impl ShellGrid {
             }
         }
         let rows = cy.saturating_sub(1)..(cy + 2).min(ny);
-        if self.slots == FIRST_SLOTS {
-            // the cells' disks gathered first, each cell's slots copied
-            // whole (a fixed-size copy) where its count says the next
-            // cell's go: then one loop over them all, not one a cell (a
-            // cell holds about one disk: a loop a cell is a loop exit a
-            // cell to predict)
-            let mut found = [0u32; 9 * FIRST_SLOTS];
-            let mut at = 0;
-            let mut gather = |c: usize| {
-                let cell = &self.cells[c * stride..c * stride + 1 + FIRST_SLOTS];
-                found[at..at + FIRST_SLOTS].copy_from_slice(&cell[1..]);
-                at += cell[0] as usize;
-            };
-            if rows.len() == 3 && ncols == 3 {
-                // away from the edges (most cells): nine cells in a fixed
-                // order, no loop to exit
-                for y in [rows.start, rows.start + 1, rows.start + 2] {
-                    for x in cols {
-                        gather(y * nx + x);
-                    }
-                }
-            } else {
-                for y in rows {
-                    for &x in &cols[..ncols] {
-                        gather(y * nx + x);
-                    }
-                }
-            }
-            for &k in &found[..at] {
-                f(k, self.centres[k as usize]);
-            }
-            return;
+        match self.slots {
+            FIRST_SLOTS => return self.gathered::<FIRST_SLOTS>(rows, cols, ncols, f),
+            WIDE_SLOTS => return self.gathered::<WIDE_SLOTS>(rows, cols, ncols, f),
+            _ => {}
         }
         for y in rows {
             for &x in &cols[..ncols] {
@@ -197,6 +181,49 @@ impl ShellGrid {
                     f(k, self.centres[k as usize]);
                 }
             }
+        }
+    }
+
+    /// [`ShellGrid::for_each_around`] for cells of `S` slots: the cells'
+    /// disks gathered first, each cell's slots copied whole (a fixed-size
+    /// copy) where its count says the next cell's go, then one loop over
+    /// them all, not one a cell (a cell holds about one disk: a loop a cell
+    /// is a loop exit a cell to predict).
+    #[inline(always)]
+    fn gathered<const S: usize>(
+        &self,
+        rows: std::ops::Range<usize>,
+        cols: [usize; 3],
+        ncols: usize,
+        mut f: impl FnMut(u32, [f32; 2]),
+    ) {
+        debug_assert_eq!(self.slots, S);
+        let (nx, stride) = (self.nx, S + 1);
+        let mut found = [[0u32; S]; 9];
+        let found = found.as_flattened_mut();
+        let mut at = 0;
+        let mut gather = |c: usize| {
+            let cell = &self.cells[c * stride..c * stride + 1 + S];
+            found[at..at + S].copy_from_slice(&cell[1..]);
+            at += cell[0] as usize;
+        };
+        if rows.len() == 3 && ncols == 3 {
+            // away from the edges (most cells): nine cells in a fixed
+            // order, no loop to exit
+            for y in [rows.start, rows.start + 1, rows.start + 2] {
+                for x in cols {
+                    gather(y * nx + x);
+                }
+            }
+        } else {
+            for y in rows {
+                for &x in &cols[..ncols] {
+                    gather(y * nx + x);
+                }
+            }
+        }
+        for &k in &found[..at] {
+            f(k, self.centres[k as usize]);
         }
     }
 
@@ -608,33 +635,38 @@ mod tests {
 
     #[test]
     fn gathering_the_cells_first_keeps_the_scan_order() {
-        // the same grid grown (wider slots: the scan cell by cell) lists
-        // the same disks in the same order, around every cell, both
-        // boundaries
+        // the same grid grown past the gathered widths (the scan cell by
+        // cell) lists the same disks in the same order, around every cell,
+        // both boundaries, cells of 7 slots (from WIDE_CELLS_BELOW disks)
+        // and of 15 (below)
         use rand::rngs::Xoshiro256PlusPlus;
         use rand::{RngExt, SeedableRng};
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
-        for periodic in [false, true] {
-            let mut g = ShellGrid::new(2000, 20.0, 20.0, 2.0, periodic);
-            let mut i = 0;
-            for cell in 0..100 {
-                for _ in 0..rng.random_range(0..8) {
-                    g.insert(i, cell, [i as f32, 0.0]);
-                    i += 1;
+        for (n, slots) in [(WIDE_CELLS_BELOW, FIRST_SLOTS), (2000, WIDE_SLOTS)] {
+            for periodic in [false, true] {
+                let mut g = ShellGrid::new(n, 20.0, 20.0, 2.0, periodic);
+                assert_eq!(g.slots, slots);
+                let mut i = 0;
+                for cell in 0..100 {
+                    for _ in 0..rng.random_range(0..=slots) {
+                        g.insert(i, cell, [i as f32, 0.0]);
+                        i += 1;
+                    }
                 }
+                let mut wide = g.clone();
+                while wide.slots <= WIDE_SLOTS {
+                    wide.grow();
+                }
+                let mut longest = 0;
+                for cell in 0..100 {
+                    let (mut a, mut b) = (vec![], vec![]);
+                    g.for_each_around(cell, |k, c| a.push((k, c)));
+                    wide.for_each_around(cell, |k, c| b.push((k, c)));
+                    assert_eq!(a, b, "around cell {cell}");
+                    longest = longest.max(a.len());
+                }
+                assert!(longest > 5 * slots, "{longest}");
             }
-            let mut wide = g.clone();
-            wide.grow();
-            assert!(g.slots == FIRST_SLOTS && wide.slots > FIRST_SLOTS);
-            let mut longest = 0;
-            for cell in 0..100 {
-                let (mut a, mut b) = (vec![], vec![]);
-                g.for_each_around(cell, |k, c| a.push((k, c)));
-                wide.for_each_around(cell, |k, c| b.push((k, c)));
-                assert_eq!(a, b, "around cell {cell}");
-                longest = longest.max(a.len());
-            }
-            assert!(longest > 40, "{longest}");
         }
     }
 
