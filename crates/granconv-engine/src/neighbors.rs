@@ -12,17 +12,20 @@
 //! about 70% of events). This is the square-shell variant of the
 //! neighbour-list EDMD of Smallenburg and of Isobe's exclusive grid.
 
+use std::collections::BTreeMap;
+
 /// Disks a grid cell holds before the grid grows (from
 /// `WIDE_CELLS_BELOW` disks).
 const FIRST_SLOTS: usize = 7;
 /// Disks a grid cell holds from the start below `WIDE_CELLS_BELOW` disks.
 const WIDE_SLOTS: usize = 2 * FIRST_SLOTS + 1;
 /// Disks below which a grid's cells hold `WIDE_SLOTS` from the start: in
-/// the paper's box some cell gets an eighth shell centre during `granconv
-/// bench`'s warm-up, and a grid of seven slots, grown to fifteen, was then
-/// scanned cell by cell for the rest of the run, not by
-/// [`ShellGrid::gathered`] (1.075× at N = 2300 once it starts at fifteen).
-/// From here on 32-byte cells keep the grid at 37 bytes a disk.
+/// the paper's box some cells fill past seven during `granconv bench`'s
+/// warm-up. Before cells spilled, a grid of seven grew to fifteen and was
+/// then scanned cell by cell, not by [`ShellGrid::gathered`]; starting at
+/// fifteen was 1.075× faster at N = 2300. Cells of seven that spill
+/// measured no faster there (0.94, 5 rounds, within noise). From here on
+/// 32-byte cells keep the grid at 37 bytes a disk.
 const WIDE_CELLS_BELOW: usize = 50_000;
 
 /// The longest list [`NeighborTable::set_short_row`] takes in a padded
@@ -42,10 +45,17 @@ pub(crate) fn padded<const N: usize>(list: &[u32], pad: u32) -> [u32; N] {
 /// disks), so a 3 × 3 scan reads three short runs of consecutive memory.
 /// The 3 × 3 neighbourhood is worked out per call (x wrapping when
 /// periodic), not stored. The grid keeps a copy of the shell centres by
-/// disk index: it says who is where. A cell that overflows doubles every
-/// cell's slots (a 2.2σ cell holds about one shell centre on average at
-/// the paper's density, but some cell of the paper's box fills past
-/// seven).
+/// disk index: it says who is where.
+///
+/// A cell holds about one shell centre on average at the paper's density
+/// (a 2.2σ cell), but a few of a million cells fill past seven at any
+/// time. The disks past a full cell's slots wait in `spilled`, by cell: a
+/// cell's disks are its slots, then its spilled ones, in that order, the
+/// order of one unbounded list (an insert appends, a removal moves the
+/// last disk into the gap), so a cell lists the same disks in the same
+/// order however they are stored. Only when more than one entry in
+/// `SPILL_PER_GROWTH` cells (and `SPILL_FREE`) is spilled do the cells
+/// double (`grow`): a dense system at its start, not a fluctuation.
 #[derive(Clone, Debug)]
 pub struct ShellGrid {
     nx: usize,
@@ -53,23 +63,44 @@ pub struct ShellGrid {
     inv_cell_w: f64,
     inv_cell_h: f64,
     periodic_x: bool,
-    /// Disks a cell holds before the grid grows (7, 15, 31, …).
-    slots: usize,
-    /// Per cell: [count, index, index, …], `slots + 1` entries.
+    /// Disks a cell holds in its slots (7, 15, 31, …).
+    pub(crate) slots: usize,
+    /// Per cell: [count, index, index, …], `slots + 1` entries; the count
+    /// is the cell's disks, those spilled included.
     cells: Vec<u32>,
+    /// The disks past each full cell's slots, in the cell's order (only
+    /// cells with some).
+    spilled: BTreeMap<u32, Vec<u32>>,
+    /// Entries in `spilled`, all cells together.
+    pub(crate) spilled_len: usize,
+    /// The most entries `spilled` holds before the cells double.
+    pub(crate) spill_limit: usize,
+    /// Disks that went past a full cell's slots, since the grid was made.
+    pub(crate) spills: u64,
     /// Each disk's shell centre as the grid was told (a copy of the disk
     /// record's): a scan reads 8 bytes a candidate from here, neighbours in
     /// space being near in index, instead of a cache line of its record.
     centres: Vec<[f32; 2]>,
 }
 
+/// The grid grows once more than one entry in this many cells is spilled
+/// (a scan around a cell with spilled disks goes cell by cell).
+const SPILL_PER_GROWTH: usize = 256;
+/// Spilled entries every grid may have before it grows, however small.
+const SPILL_FREE: usize = 16;
+
 impl ShellGrid {
     /// A grid over [0, width) × [0, height) whose cells are at least
     /// `min_side` on each side.
     pub fn new(n: usize, width: f64, height: f64, min_side: f64, periodic_x: bool) -> Self {
+        let slots = if n < WIDE_CELLS_BELOW { WIDE_SLOTS } else { FIRST_SLOTS };
+        Self::with_slots(n, width, height, min_side, periodic_x, slots)
+    }
+
+    /// The same with cells of `slots` to start with.
+    pub(crate) fn with_slots(n: usize, width: f64, height: f64, min_side: f64, periodic_x: bool, slots: usize) -> Self {
         let nx = ((width / min_side).floor() as usize).max(1);
         let ny = ((height / min_side).floor() as usize).max(1);
-        let slots = if n < WIDE_CELLS_BELOW { WIDE_SLOTS } else { FIRST_SLOTS };
         ShellGrid {
             nx,
             ny,
@@ -78,6 +109,10 @@ impl ShellGrid {
             periodic_x,
             slots,
             cells: vec![0; nx * ny * (slots + 1)],
+            spilled: BTreeMap::new(),
+            spilled_len: 0,
+            spill_limit: nx * ny / SPILL_PER_GROWTH + SPILL_FREE,
+            spills: 0,
             centres: vec![[0.0; 2]; n],
         }
     }
@@ -99,28 +134,46 @@ impl ShellGrid {
     pub fn clear(&mut self) {
         let stride = self.slots + 1;
         self.cells.iter_mut().step_by(stride).for_each(|c| *c = 0);
+        self.spilled.clear();
+        self.spilled_len = 0;
     }
 
-    /// Puts disk i, whose shell centre is `centre`, into a cell.
+    /// Puts disk i, whose shell centre is `centre`, into a cell (last in
+    /// its order).
     #[inline(always)]
     pub fn insert(&mut self, i: usize, cell: usize, centre: [f32; 2]) {
         self.centres[i] = centre;
-        let stride = self.slots + 1;
-        if self.cells[cell * stride] as usize == self.slots {
-            self.grow();
-        }
-        let stride = self.slots + 1;
-        let base = cell * stride;
+        let base = cell * (self.slots + 1);
         let count = self.cells[base] as usize;
-        self.cells[base + 1 + count] = i as u32;
         self.cells[base] += 1;
+        if count < self.slots {
+            self.cells[base + 1 + count] = i as u32;
+        } else {
+            self.spill(cell, i as u32);
+        }
     }
 
-    /// Takes disk i out of a cell; false if it is not there.
+    /// Disk i goes past a full cell's slots; the grid grows if too many
+    /// have.
+    #[cold]
+    fn spill(&mut self, cell: usize, i: u32) {
+        self.spilled.entry(cell as u32).or_default().push(i);
+        self.spilled_len += 1;
+        self.spills += 1;
+        while self.spilled_len > self.spill_limit {
+            self.grow();
+        }
+    }
+
+    /// Takes disk i out of a cell (the cell's last disk takes its place);
+    /// false if it is not there.
     #[inline]
     pub fn remove(&mut self, i: usize, cell: usize) -> bool {
         let base = cell * (self.slots + 1);
         let count = self.cells[base] as usize;
+        if count > self.slots {
+            return self.remove_from_full(i as u32, cell);
+        }
         let ids = &mut self.cells[base + 1..base + 1 + count];
         match ids.iter().position(|&k| k == i as u32) {
             Some(pos) => {
@@ -132,16 +185,58 @@ impl ShellGrid {
         }
     }
 
+    /// [`ShellGrid::remove`] from a cell with spilled disks: its last disk
+    /// (the last spilled one) takes i's place, in the slots or among the
+    /// spilled.
+    #[cold]
+    fn remove_from_full(&mut self, i: u32, cell: usize) -> bool {
+        let (slots, base) = (self.slots, cell * (self.slots + 1));
+        let extra = self.spilled.get_mut(&(cell as u32)).expect("a cell past its slots has spilled disks");
+        let pos = match self.cells[base + 1..base + 1 + slots].iter().position(|&k| k == i) {
+            Some(pos) => pos,
+            None => match extra.iter().position(|&k| k == i) {
+                Some(pos) => slots + pos,
+                None => return false,
+            },
+        };
+        let last = extra.pop().expect("spilled disks");
+        if pos < slots {
+            self.cells[base + 1 + pos] = last;
+        } else if pos - slots < extra.len() {
+            extra[pos - slots] = last;
+        }
+        if extra.is_empty() {
+            self.spilled.remove(&(cell as u32));
+        }
+        self.spilled_len -= 1;
+        self.cells[base] -= 1;
+        true
+    }
+
+    /// Doubles every cell's slots; spilled disks move into them, in order.
     fn grow(&mut self) {
         let (old, slots) = (self.slots + 1, 2 * self.slots + 1);
         let mut cells = vec![0; self.nx * self.ny * (slots + 1)];
         for c in 0..self.nx * self.ny {
-            let count = self.cells[c * old] as usize;
+            let count = (self.cells[c * old] as usize).min(self.slots);
             cells[c * (slots + 1)..c * (slots + 1) + count + 1]
                 .copy_from_slice(&self.cells[c * old..c * old + count + 1]);
         }
+        let mut spilled = BTreeMap::new();
+        let mut spilled_len = 0;
+        for (cell, extra) in std::mem::take(&mut self.spilled) {
+            let base = cell as usize * (slots + 1);
+            let room = (slots - self.slots).min(extra.len());
+            cells[base + 1 + self.slots..base + 1 + self.slots + room].copy_from_slice(&extra[..room]);
+            if room < extra.len() {
+                spilled_len += extra.len() - room;
+                spilled.insert(cell, extra[room..].to_vec());
+            }
+        }
         self.cells = cells;
         self.slots = slots;
+        self.spilled = spilled;
+        self.spilled_len = spilled_len;
     }
 
     /// Calls `f` with every disk in the (distinct) cells of the 3 × 3 block
@@ -150,7 +245,6 @@ impl ShellGrid {
     pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(u32, [f32; 2])) {
         let (nx, ny) = (self.nx, self.ny);
         let (cx, cy) = (cell % nx, cell / nx);
-        let stride = self.slots + 1;
         // the distinct columns: cx - 1, cx, cx + 1, wrapped or cut
         let mut cols = [usize::MAX; 3];
         let mut ncols = 0;
@@ -168,17 +262,43 @@ impl ShellGrid {
             }
         }
         let rows = cy.saturating_sub(1)..(cy + 2).min(ny);
-        match self.slots {
-            FIRST_SLOTS => return self.gathered::<FIRST_SLOTS>(rows, cols, ncols, f),
-            WIDE_SLOTS => return self.gathered::<WIDE_SLOTS>(rows, cols, ncols, f),
-            _ => {}
+        // (with nothing spilled anywhere, as almost always, no cell's count
+        // needs checking)
+        let r = rows.clone();
+        let done = match (self.slots, self.spilled_len > 0) {
+            (FIRST_SLOTS, false) => self.gathered::<FIRST_SLOTS, false>(r, cols, ncols, &mut f),
+            (FIRST_SLOTS, true) => self.gathered::<FIRST_SLOTS, true>(r, cols, ncols, &mut f),
+            (WIDE_SLOTS, false) => self.gathered::<WIDE_SLOTS, false>(r, cols, ncols, &mut f),
+            (WIDE_SLOTS, true) => self.gathered::<WIDE_SLOTS, true>(r, cols, ncols, &mut f),
+            _ => false,
+        };
+        if !done {
+            self.cell_by_cell(rows, cols, ncols, f);
         }
+    }
+
+    /// [`ShellGrid::for_each_around`] a cell at a time: each cell's slots,
+    /// then its spilled disks.
+    #[inline(always)]
+    fn cell_by_cell(
+        &self,
+        rows: std::ops::Range<usize>,
+        cols: [usize; 3],
+        ncols: usize,
+        mut f: impl FnMut(u32, [f32; 2]),
+    ) {
+        let stride = self.slots + 1;
         for y in rows {
             for &x in &cols[..ncols] {
-                let base = (y * nx + x) * stride;
-                let count = self.cells[base] as usize;
-                for &k in &self.cells[base + 1..base + 1 + count] {
+                let c = y * self.nx + x;
+                let count = self.cells[c * stride] as usize;
+                for &k in &self.cells[c * stride + 1..c * stride + 1 + count.min(self.slots)] {
                     f(k, self.centres[k as usize]);
+                }
+                if count > self.slots {
+                    for &k in &self.spilled[&(c as u32)] {
+                        f(k, self.centres[k as usize]);
+                    }
                 }
             }
         }
@@ -188,24 +308,31 @@ impl ShellGrid {
     /// disks gathered first, each cell's slots copied whole (a fixed-size
     /// copy) where its count says the next cell's go, then one loop over
     /// them all, not one a cell (a cell holds about one disk: a loop a cell
-    /// is a loop exit a cell to predict).
+    /// is a loop exit a cell to predict). When the grid has spilled disks
+    /// (`SPILLS`), a block with a cell past its slots is left to
+    /// [`ShellGrid::cell_by_cell`] (false: not scanned).
     #[inline(always)]
-    fn gathered<const S: usize>(
+    fn gathered<const S: usize, const SPILLS: bool>(
         &self,
         rows: std::ops::Range<usize>,
         cols: [usize; 3],
         ncols: usize,
-        mut f: impl FnMut(u32, [f32; 2]),
-    ) {
-        debug_assert_eq!(self.slots, S);
+        f: &mut impl FnMut(u32, [f32; 2]),
+    ) -> bool {
+        debug_assert!(self.slots == S && (SPILLS || self.spilled_len == 0));
         let (nx, stride) = (self.nx, S + 1);
         let mut found = [[0u32; S]; 9];
         let found = found.as_flattened_mut();
-        let mut at = 0;
+        let (mut at, mut full) = (0, false);
         let mut gather = |c: usize| {
             let cell = &self.cells[c * stride..c * stride + 1 + S];
             found[at..at + S].copy_from_slice(&cell[1..]);
-            at += cell[0] as usize;
+            if SPILLS {
+                at += (cell[0] as usize).min(S);
+                full |= cell[0] as usize > S;
+            } else {
+                at += cell[0] as usize;
+            }
         };
         if rows.len() == 3 && ncols == 3 {
             // away from the edges (most cells): nine cells in a fixed
@@ -216,15 +343,19 @@ impl ShellGrid {
                 }
             }
         } else {
-            for y in rows {
+            for y in rows.clone() {
                 for &x in &cols[..ncols] {
                     gather(y * nx + x);
                 }
             }
         }
+        if SPILLS && full {
+            return false;
+        }
         for &k in &found[..at] {
             f(k, self.centres[k as usize]);
         }
+        true
     }
 
     /// Asks for the cache line of disk i's shell centre.
@@ -265,7 +396,7 @@ impl ShellGrid {
         for row in rows {
             for c in row * self.nx + x0..=row * self.nx + x1 {
                 let base = c * stride;
-                let count = self.cells[base] as usize;
+                let count = (self.cells[base] as usize).min(self.slots);
                 for &k in &self.cells[base + 1..base + 1 + count] {
                     crate::disk::prefetch(&self.centres[k as usize]);
                 }
@@ -276,7 +407,7 @@ impl ShellGrid {
     /// The most disks a 3 × 3 block of cells can hold.
     #[inline(always)]
     pub fn most_around(&self) -> usize {
-        9 * self.slots
+        9 * self.slots + self.spilled_len
     }
 
     /// Asks for huge pages under the cells and centres (`pages.rs`). Cells
@@ -288,9 +419,21 @@ impl ShellGrid {
         crate::pages::advise_huge(&self.centres);
     }
 
+    /// Cell c's disks in its order: its slots, then its spilled ones.
+    #[cfg(test)]
+    fn disks_in(&self, c: usize) -> Vec<u32> {
+        let stride = self.slots + 1;
+        let count = self.cells[c * stride] as usize;
+        let mut disks = self.cells[c * stride + 1..c * stride + 1 + count.min(self.slots)].to_vec();
+        disks.extend(self.spilled.get(&(c as u32)).into_iter().flatten());
+        assert_eq!(disks.len(), count, "cell {c}'s count");
+        disks
+    }
+
     /// Bytes the grid holds.
     pub fn bytes(&self) -> usize {
-        self.cells.len() * 4 + self.centres.len() * 8
+        let spilled: usize = self.spilled.values().map(|v| v.capacity() * 4 + 48).sum();
+        self.cells.len() * 4 + self.centres.len() * 8 + spilled
     }
 }
 
@@ -691,5 +834,75 @@ mod tests {
         let mut seen = vec![];
         narrow.for_each_around(narrow.cell_at(0.5, 5.0), |k, _| seen.push(k));
         assert_eq!(seen, vec![7]);
+    }
+
+    #[test]
+    fn a_cell_past_its_slots_spills_and_keeps_the_order_of_one_list() {
+        // a few cells filled past their seven slots, disks taken out and put
+        // back at random: each cell lists its disks as one list would (an
+        // insert appends, a removal moves the last disk into the gap), the
+        // grid does not grow, and the scan around every cell lists what a
+        // grid grown to hold them all in its slots lists
+        use rand::rngs::Xoshiro256PlusPlus;
+        use rand::{RngExt, SeedableRng};
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        for periodic in [false, true] {
+            let n = WIDE_CELLS_BELOW;
+            let mut g = ShellGrid::new(n, 20.0, 20.0, 2.0, periodic);
+            assert_eq!((g.slots, g.cells()), (FIRST_SLOTS, (10, 10)));
+            let hot = [0, 37, 38, 99];
+            let mut model: Vec<Vec<u32>> = vec![vec![]; 100];
+            let mut cell_of = vec![usize::MAX; n];
+            let mut most_spilled = 0;
+            for step in 0..4000 {
+                let i = rng.random_range(0..200usize);
+                if cell_of[i] == usize::MAX {
+                    let cell = if rng.random_range(0..4) == 0 { rng.random_range(0..100) } else { hot[i % 4] };
+                    if model[cell].len() >= FIRST_SLOTS + 4 {
+                        continue;
+                    }
+                    g.insert(i, cell, [i as f32, step as f32]);
+                    model[cell].push(i as u32);
+                    cell_of[i] = cell;
+                } else {
+                    let cell = cell_of[i];
+                    assert!(g.remove(i, cell), "disk {i} in cell {cell}");
+                    assert!(!g.remove(i, cell), "disk {i} removed twice");
+                    let pos = model[cell].iter().position(|&k| k == i as u32).unwrap();
+                    model[cell].swap_remove(pos);
+                    cell_of[i] = usize::MAX;
+                }
+                assert_eq!(g.slots, FIRST_SLOTS, "spilled disks do not grow the grid");
+                most_spilled = most_spilled.max(g.spilled_len);
+                if step % 97 == 0 {
+                    let mut wide = g.clone();
+                    wide.grow();
+                    assert_eq!(wide.spilled_len, 0);
+                    for (c, disks) in model.iter().enumerate() {
+                        assert_eq!(&g.disks_in(c), disks, "cell {c}, step {step}");
+                        assert_eq!(&wide.disks_in(c), disks, "grown, cell {c}, step {step}");
+                        let (mut a, mut b) = (vec![], vec![]);
+                        g.for_each_around(c, |k, m| a.push((k, m)));
+                        wide.for_each_around(c, |k, m| b.push((k, m)));
+                        assert_eq!(a, b, "around cell {c}, step {step}");
+                        assert!(a.len() <= g.most_around());
+                    }
+                }
+            }
+            assert!(most_spilled >= 8, "{most_spilled}");
+            // past SPILL_FREE spilled entries in 100 cells the grid grows,
+            // and a cell keeps its order
+            let mut i = 200;
+            while g.slots == FIRST_SLOTS {
+                g.insert(i, 55, [0.0, 0.0]);
+                model[55].push(i as u32);
+                i += 1;
+            }
+            assert_eq!(g.slots, WIDE_SLOTS);
+            assert!(g.spilled_len <= SPILL_FREE, "{}", g.spilled_len);
+            for (c, disks) in model.iter().enumerate() {
+                assert_eq!(&g.disks_in(c), disks, "after growing, cell {c}");
+            }
+        }
     }
 }

@@ -536,4 +536,55 @@ pub(crate) mod tests {
             assert_eq!(ids(&a), ids(&b), "{sides:?}");
         }
     }
+
+    #[test]
+    fn a_grid_whose_cells_spill_gives_the_same_trajectory() {
+        // a dense box (area fraction 0.46, about three shell centres a
+        // cell) on grids of cells of one and of seven slots that spill and
+        // never grow: the run must come out bit for bit as on cells of
+        // fifteen, each grid filled the same way (index order), and the
+        // lists must hold the overlapping shells
+        use crate::neighbors::ShellGrid;
+        let dense = Params { width: 32.0, height: 32.0, ..params(SideWalls::Periodic) };
+        for slots in [1, 7] {
+            let refill = |s: &mut Simulation, slots: usize, limit: usize| {
+                let p = &s.params;
+                let side = 1.0 + 2.0 * p.shell;
+                s.grid = ShellGrid::with_slots(p.n, p.width, p.height, side, true, slots);
+                s.grid.spill_limit = limit;
+                for i in 0..s.n() {
+                    let cell = s.shell_cell(s.shell_centre(i));
+                    s.grid.insert(i, cell, s.disk(i).shell);
+                }
+            };
+            let mut wide = Simulation::new(dense.clone()).unwrap();
+            let mut spilling = Simulation::new(dense.clone()).unwrap();
+            refill(&mut wide, 15, 0);
+            refill(&mut spilling, slots, usize::MAX);
+            for stop in (1..=20).map(|k| k * 10_000) {
+                wide.run(Stop::PairCollisions(stop), &mut ()).unwrap();
+                spilling.run(Stop::PairCollisions(stop), &mut ()).unwrap();
+            }
+            assert_eq!((wide.grid.slots, wide.grid.spilled_len), (15, 0), "cells of fifteen hold every cell");
+            assert_eq!(spilling.grid.slots, slots, "a grid that may not grow");
+            let spills = spilling.grid.spills;
+            assert!(spills > [0, 10_000, 0, 0, 0, 0, 0, 0][slots], "cells spill: {spills}");
+            eprintln!("slots {slots}: {spills} spills");
+            assert_eq!(wide.time().to_bits(), spilling.time().to_bits());
+            assert_eq!(wide.counters().events, spilling.counters().events);
+            for i in 0..wide.n() {
+                let (a, b) = (wide.disk(i), spilling.disk(i));
+                assert_eq!(
+                    (a.x.to_bits(), a.y.to_bits(), a.vy.to_bits(), a.pxq, a.id),
+                    (b.x.to_bits(), b.y.to_bits(), b.vy.to_bits(), b.pxq, b.id),
+                    "slots {slots}, disk {i}"
+                );
+            }
+            let (rows, brute) = lists_and_brute_force(&spilling);
+            for (i, (mut row, want)) in rows.into_iter().zip(brute).enumerate() {
+                row.sort_unstable();
+                assert_eq!(row, want, "slots {slots}: disk {i}");
+            }
+        }
+    }
 }
