@@ -500,14 +500,19 @@ pub(crate) mod tests {
         on.run(Stop::PairCollisions(200_000), &mut ()).unwrap();
         off.run(Stop::PairCollisions(200_000), &mut ()).unwrap();
         assert!(on.counters().shell_rebuilds > 100_000, "rebuilds happen");
-        assert_eq!(on.time().to_bits(), off.time().to_bits());
-        assert_eq!(on.counters().events, off.counters().events);
-        for i in 0..on.n() {
-            let (a, b) = (on.disk(i), off.disk(i));
+        assert_same_run(&on, &off, "prefetching");
+    }
+
+    /// Two runs came out bit for bit the same: time, events, every disk.
+    fn assert_same_run(a: &Simulation, b: &Simulation, what: &str) {
+        assert_eq!(a.time().to_bits(), b.time().to_bits(), "{what}");
+        assert_eq!(a.counters().events, b.counters().events, "{what}");
+        for i in 0..a.n() {
+            let (a, b) = (a.disk(i), b.disk(i));
             assert_eq!(
                 (a.x.to_bits(), a.y.to_bits(), a.vy.to_bits(), a.pxq, a.id),
                 (b.x.to_bits(), b.y.to_bits(), b.vy.to_bits(), b.pxq, b.id),
-                "disk {i}"
+                "{what}: disk {i}"
             );
         }
     }
@@ -570,16 +575,7 @@ pub(crate) mod tests {
             let spills = spilling.grid.spills;
             assert!(spills > [0, 10_000, 0, 0, 0, 0, 0, 0][slots], "cells spill: {spills}");
             eprintln!("slots {slots}: {spills} spills");
-            assert_eq!(wide.time().to_bits(), spilling.time().to_bits());
-            assert_eq!(wide.counters().events, spilling.counters().events);
-            for i in 0..wide.n() {
-                let (a, b) = (wide.disk(i), spilling.disk(i));
-                assert_eq!(
-                    (a.x.to_bits(), a.y.to_bits(), a.vy.to_bits(), a.pxq, a.id),
-                    (b.x.to_bits(), b.y.to_bits(), b.vy.to_bits(), b.pxq, b.id),
-                    "slots {slots}, disk {i}"
-                );
-            }
+            assert_same_run(&wide, &spilling, &format!("cells of {slots}"));
             let (rows, brute) = lists_and_brute_force(&spilling);
             for (i, (mut row, want)) in rows.into_iter().zip(brute).enumerate() {
                 row.sort_unstable();
