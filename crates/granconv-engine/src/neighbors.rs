@@ -240,9 +240,29 @@ impl ShellGrid {
     }
 
     /// Calls `f` with every disk in the (distinct) cells of the 3 × 3 block
-    /// around `cell`, x wrapping when periodic, and its shell centre.
-    #[inline]
+    /// around `cell`, x wrapping when periodic, and its shell centre, in
+    /// [`ShellGrid::gather_around`]'s order.
     pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(u32, [f32; 2])) {
+        let mut disks = vec![0; self.most_around()];
+        let count = self.gather_around(cell, &mut disks);
+        for &k in &disks[..count] {
+            f(k, self.centres[k as usize]);
+        }
+    }
+
+    /// Disk k's shell centre, as the grid was told.
+    #[inline(always)]
+    pub fn centre(&self, k: u32) -> [f32; 2] {
+        self.centres[k as usize]
+    }
+
+    /// Writes the disks in the (distinct) cells of the 3 × 3 block around
+    /// `cell` (x wrapping when periodic) to the start of `out`, row by row
+    /// and, in a row, column by column, each cell's disks in its order;
+    /// returns their number. `out` must hold [`ShellGrid::most_around`]
+    /// (the cells' slots are copied whole, past the disks they hold).
+    #[inline(always)]
+    pub fn gather_around(&self, cell: usize, out: &mut [u32]) -> usize {
         let (nx, ny) = (self.nx, self.ny);
         let (cx, cy) = (cell % nx, cell / nx);
         // the distinct columns: cx - 1, cx, cx + 1, wrapped or cut
@@ -265,64 +285,56 @@ impl ShellGrid {
         // (with nothing spilled anywhere, as almost always, no cell's count
         // needs checking)
         let r = rows.clone();
-        let done = match (self.slots, self.spilled_len > 0) {
-            (FIRST_SLOTS, false) => self.gathered::<FIRST_SLOTS, false>(r, cols, ncols, &mut f),
-            (FIRST_SLOTS, true) => self.gathered::<FIRST_SLOTS, true>(r, cols, ncols, &mut f),
-            (WIDE_SLOTS, false) => self.gathered::<WIDE_SLOTS, false>(r, cols, ncols, &mut f),
-            (WIDE_SLOTS, true) => self.gathered::<WIDE_SLOTS, true>(r, cols, ncols, &mut f),
-            _ => false,
+        let count = match (self.slots, self.spilled_len > 0) {
+            (FIRST_SLOTS, false) => self.gathered::<FIRST_SLOTS, false>(r, cols, ncols, out),
+            (FIRST_SLOTS, true) => self.gathered::<FIRST_SLOTS, true>(r, cols, ncols, out),
+            (WIDE_SLOTS, false) => self.gathered::<WIDE_SLOTS, false>(r, cols, ncols, out),
+            (WIDE_SLOTS, true) => self.gathered::<WIDE_SLOTS, true>(r, cols, ncols, out),
+            _ => None,
         };
-        if !done {
-            self.cell_by_cell(rows, cols, ncols, f);
-        }
+        count.unwrap_or_else(|| self.cell_by_cell(rows, cols, ncols, out))
     }
 
-    /// [`ShellGrid::for_each_around`] a cell at a time: each cell's slots,
+    /// [`ShellGrid::gather_around`] a cell at a time: each cell's slots,
     /// then its spilled disks.
-    #[inline(always)]
-    fn cell_by_cell(
-        &self,
-        rows: std::ops::Range<usize>,
-        cols: [usize; 3],
-        ncols: usize,
-        mut f: impl FnMut(u32, [f32; 2]),
-    ) {
+    #[cold]
+    fn cell_by_cell(&self, rows: std::ops::Range<usize>, cols: [usize; 3], ncols: usize, out: &mut [u32]) -> usize {
         let stride = self.slots + 1;
+        let mut at = 0;
         for y in rows {
             for &x in &cols[..ncols] {
                 let c = y * self.nx + x;
                 let count = self.cells[c * stride] as usize;
-                for &k in &self.cells[c * stride + 1..c * stride + 1 + count.min(self.slots)] {
-                    f(k, self.centres[k as usize]);
-                }
+                let slots = &self.cells[c * stride + 1..c * stride + 1 + count.min(self.slots)];
+                out[at..at + slots.len()].copy_from_slice(slots);
+                at += slots.len();
                 if count > self.slots {
-                    for &k in &self.spilled[&(c as u32)] {
-                        f(k, self.centres[k as usize]);
-                    }
+                    let extra = &self.spilled[&(c as u32)];
+                    out[at..at + extra.len()].copy_from_slice(extra);
+                    at += extra.len();
                 }
             }
         }
+        at
     }
 
-    /// [`ShellGrid::for_each_around`] for cells of `S` slots: the cells'
-    /// disks gathered first, each cell's slots copied whole (a fixed-size
-    /// copy) where its count says the next cell's go, then one loop over
-    /// them all, not one a cell (a cell holds about one disk: a loop a cell
-    /// is a loop exit a cell to predict). When the grid has spilled disks
-    /// (`SPILLS`), a block with a cell past its slots is left to
-    /// [`ShellGrid::cell_by_cell`] (false: not scanned).
+    /// [`ShellGrid::gather_around`] for cells of `S` slots: each cell's
+    /// slots copied whole (a fixed-size copy) to where its count says the
+    /// next cell's go, not a loop a cell (a cell holds about one disk: a
+    /// loop a cell is a loop exit a cell to predict). When the grid has
+    /// spilled disks (`SPILLS`), a block with a cell past its slots is left
+    /// to [`ShellGrid::cell_by_cell`] (None).
     #[inline(always)]
     fn gathered<const S: usize, const SPILLS: bool>(
         &self,
         rows: std::ops::Range<usize>,
         cols: [usize; 3],
         ncols: usize,
-        f: &mut impl FnMut(u32, [f32; 2]),
-    ) -> bool {
+        out: &mut [u32],
+    ) -> Option<usize> {
         debug_assert!(self.slots == S && (SPILLS || self.spilled_len == 0));
         let (nx, stride) = (self.nx, S + 1);
-        let mut found = [[0u32; S]; 9];
-        let found = found.as_flattened_mut();
+        let found = &mut out[..9 * S];
         let (mut at, mut full) = (0, false);
         let mut gather = |c: usize| {
             let cell = &self.cells[c * stride..c * stride + 1 + S];
@@ -343,19 +355,13 @@ impl ShellGrid {
                 }
             }
         } else {
-            for y in rows.clone() {
+            for y in rows {
                 for &x in &cols[..ncols] {
                     gather(y * nx + x);
                 }
             }
         }
-        if SPILLS && full {
-            return false;
-        }
-        for &k in &found[..at] {
-            f(k, self.centres[k as usize]);
-        }
-        true
+        (!(SPILLS && full)).then_some(at)
     }
 
     /// Asks for the cache line of disk i's shell centre.
@@ -435,6 +441,19 @@ impl ShellGrid {
         let spilled: usize = self.spilled.values().map(|v| v.capacity() * 4 + 48).sum();
         self.cells.len() * 4 + self.centres.len() * 8 + spilled
     }
+}
+
+/// The last of the first `len` entries of a row of `S` that is j
+/// (`usize::MAX` if none): all `S` compared at once into a bit mask (a
+/// fixed number of steps, which vectorises).
+#[inline(always)]
+fn last_match<const S: usize>(row: &[u32], j: u32, len: usize) -> usize {
+    let row: &[u32; S] = row.try_into().expect("a row of S slots");
+    let mut bits = 0u32;
+    for (k, &item) in row.iter().enumerate() {
+        bits |= (((item == j) & (k < len)) as u32) << k;
+    }
+    if bits == 0 { usize::MAX } else { 31 - bits.leading_zeros() as usize }
 }
 
 /// Symmetric neighbour lists. Row i is `inline + 1` u32 in one flat array,
@@ -607,9 +626,16 @@ impl NeighborTable {
         } else {
             // every slot of the inline row, those past the length masked
             // out: a fixed number of steps, no loop exit to guess
-            for (k, &item) in self.items[at..at + self.inline].iter().enumerate() {
-                pos = if (item == j) & (k < len) { k } else { pos };
-            }
+            pos = match self.inline {
+                7 => last_match::<7>(&self.items[at..at + 7], j, len),
+                15 => last_match::<15>(&self.items[at..at + 15], j, len),
+                _ => {
+                    for (k, &item) in self.items[at..at + self.inline].iter().enumerate() {
+                        pos = if (item == j) & (k < len) { k } else { pos };
+                    }
+                    pos
+                }
+            };
         }
         let list = if spilled { &mut self.spill[at..at + len] } else { &mut self.items[at..at + len] };
         if pos != usize::MAX {

@@ -227,13 +227,18 @@ impl<K: ParticleKind> Simulation<K> {
         let w = self.params.width;
         let periodic = self.periodic;
         let kind = &self.state.disks.kind;
-        // branch-free: every candidate is written, the count moves on only
-        // for a neighbour (the slots cover the 3 × 3 cells at their fullest)
+        // the candidates first, into `out` itself; then, branch-free, every
+        // candidate is written back over them, the count moving on only for
+        // a neighbour (so a write never passes the candidate read)
         if out.len() <= self.grid.most_around() {
             out.resize(self.grid.most_around() + 1, 0);
         }
+        let candidates = self.grid.gather_around(cell, out);
+        let out = &mut out[..candidates];
         let mut found = 0;
-        self.grid.for_each_around(cell, |k, m| {
+        for at in 0..candidates {
+            let k = out[at];
+            let m = self.grid.centre(k);
             let mut dx = (c[0] - m[0] as f64).abs();
             if periodic {
                 dx = wrap(dx, w);
@@ -247,7 +252,7 @@ impl<K: ParticleKind> Simulation<K> {
             let contact = kind.contact(i, k as usize);
             out[found] = k;
             found += ((k as usize != i) & (ex * ex + ey * ey < contact * contact * (1.0 + 1e-9))) as usize;
-        });
+        }
         found
     }
 
