@@ -578,8 +578,8 @@ pub(crate) mod tests {
             assert_eq!((wide.grid.slots, wide.grid.spilled_len), (15, 0), "cells of fifteen hold every cell");
             assert_eq!(spilling.grid.slots, slots, "a grid that may not grow");
             let spills = spilling.grid.spills;
-            assert!(spills > [0, 10_000, 0, 0, 0, 0, 0, 0][slots], "cells spill: {spills}");
-            eprintln!("slots {slots}: {spills} spills");
+            let fewest = if slots == 1 { 10_000 } else { 0 };
+            assert!(spills > fewest, "cells of {slots} spill: {spills}");
             assert_same_run(&wide, &spilling, &format!("cells of {slots}"));
             let (rows, brute) = lists_and_brute_force(&spilling);
             for (i, (mut row, want)) in rows.into_iter().zip(brute).enumerate() {
