@@ -35,6 +35,10 @@ struct Entry {
     /// Bits of the (non-negative) time: their integer order is the time order.
     time_bits: u64,
     particle: u32,
+    /// Put into the heap by `place` (a bucket being served, after the
+    /// pipeline's stage 2 for it, or a rebuild): stage 2 comes one event
+    /// ahead instead
+    late: bool,
 }
 
 /// Where the calendar reads each particle's current event time (+inf: no
@@ -44,7 +48,9 @@ pub trait EventTimes {
     /// Number of particles.
     fn count(&self) -> usize;
     /// Called with the particle whose event probably comes next, one event
-    /// ahead (by default, nothing).
+    /// ahead, when its entry missed the pipeline's stage 2 (it was put into
+    /// the bucket while that was served, or by a rebuild); by default,
+    /// nothing.
     #[inline(always)]
     fn prefetch_next(&self, _particle: usize) {}
     /// Whether the prefetch hooks do anything: when false the calendar
@@ -219,7 +225,7 @@ impl Calendar {
         // the stale entries dropped)
         self.sets_since_rebuild += 1;
         if time.is_finite() {
-            self.place(Entry { time_bits: time.to_bits(), particle: particle as u32 });
+            self.place(Entry { time_bits: time.to_bits(), particle: particle as u32, late: false });
         }
     }
 
@@ -281,7 +287,7 @@ impl Calendar {
     fn place(&mut self, e: Entry) {
         let b = self.bucket_of(f64::from_bits(e.time_bits));
         if b <= self.current {
-            self.heap.push(Reverse(e));
+            self.heap.push(Reverse(Entry { late: true, ..e }));
         } else if b < self.fine_end() {
             let slot = (b & (self.fine.len() as u64 - 1)) as usize;
             self.fine[slot] = self.link(self.fine[slot], e.particle);
@@ -340,14 +346,18 @@ impl Calendar {
                 if times.time(top.particle as usize).to_bits() == top.time_bits {
                     if times.prefetching() {
                         // the event after this one is, unless a new one
-                        // comes first, the earlier of the top's two children
+                        // comes first, the earlier of the top's two
+                        // children; one the pipeline's stage 2 covered
+                        // needs nothing more
                         let h = self.heap.as_slice();
                         let next = match (h.get(1), h.get(2)) {
                             (Some(a), Some(b)) => Some(a.max(b)),
                             (a, None) => a,
                             (None, b) => b,
                         };
-                        if let Some(Reverse(e)) = next {
+                        if let Some(Reverse(e)) = next
+                            && e.late
+                        {
                             times.prefetch_next(e.particle as usize);
                         }
                     }
@@ -385,7 +395,7 @@ impl Calendar {
                 self.drain_list(head, |cal, p| {
                     let t = times.time(p as usize);
                     if t.is_finite() && cal.bucket_of(t) == current {
-                        cal.heap.push(Reverse(Entry { time_bits: t.to_bits(), particle: p }));
+                        cal.heap.push(Reverse(Entry { time_bits: t.to_bits(), particle: p, late: false }));
                     }
                 });
             }
@@ -436,8 +446,8 @@ impl Calendar {
     /// of one): stage 3 for this bucket's live entries, stage 2 for the
     /// next bucket's, stage 1 for all entries of the one after, and the
     /// first chunk of the one after that, so that walking it then does not
-    /// miss. Entries added later are not covered; the heap's next event
-    /// still gets [`EventTimes::prefetch_next`].
+    /// miss. Entries added later are not covered: the heap's next event
+    /// gets [`EventTimes::prefetch_next`] when it is one of those (`late`).
     #[inline(never)]
     fn prefetch_ahead<T: EventTimes + ?Sized>(&self, times: &T) {
         for &Reverse(e) in self.heap.iter() {
@@ -489,7 +499,7 @@ impl Calendar {
         self.drain_far_list(head, |cal, p, _| {
             let t = times.time(p as usize);
             if t.is_finite() {
-                cal.place(Entry { time_bits: t.to_bits(), particle: p });
+                cal.place(Entry { time_bits: t.to_bits(), particle: p, late: false });
             }
         });
     }
@@ -532,7 +542,7 @@ impl Calendar {
         for i in 0..self.n {
             let t = times.time(i);
             if t.is_finite() {
-                self.place(Entry { time_bits: t.to_bits(), particle: i as u32 });
+                self.place(Entry { time_bits: t.to_bits(), particle: i as u32, late: false });
             }
         }
     }
@@ -695,6 +705,10 @@ mod tests {
         fn prefetch_stage<const STAGE: u8>(&self, particle: usize) {
             self.log.borrow_mut().push((STAGE, particle as u32));
         }
+        /// Logged as stage 0.
+        fn prefetch_next(&self, particle: usize) {
+            self.log.borrow_mut().push((0, particle as u32));
+        }
     }
 
     #[test]
@@ -716,7 +730,8 @@ mod tests {
             }
             let bucket = cal.bucket_of(time);
             let log = std::mem::take(&mut *t.log.borrow_mut());
-            for (stage, q) in log {
+            // (stage 0, one event ahead, is for entries the pipeline missed)
+            for (stage, q) in log.into_iter().filter(|e| e.0 != 0) {
                 let b = cal.bucket_of(t.times[q as usize]);
                 match stage {
                     3 => assert_eq!(b, cal.current, "stage 3 for particle {q}"),
@@ -734,6 +749,49 @@ mod tests {
             cal.set(p, f64::INFINITY);
         }
         assert_eq!(served, n);
+    }
+
+    #[test]
+    fn only_an_event_set_into_the_bucket_being_served_gets_stage_2_again_one_event_ahead() {
+        // each particle served once is set again half a bucket later: into
+        // the bucket being served when that is still it (after the
+        // pipeline ran for that bucket: a late entry), else into the next.
+        // The one-event-ahead hook (stage 0 here) must come for late
+        // entries only (and those the rebuild put straight into the heap,
+        // for which no pipeline ran), and for some
+        let n = 400;
+        let mut t = Logged { times: (0..n).map(|k| 1.0 + 0.37 * k as f64).collect(), log: Default::default() };
+        let mut cal = Calendar::new(n);
+        cal.rebuild(&t);
+        let mut late: Vec<bool> = t.times.iter().map(|&x| cal.bucket_of(x) <= cal.current).collect();
+        let mut again = vec![false; n];
+        let (mut ahead, mut served) = (0, 0);
+        loop {
+            let (time, p) = cal.peek_next(&t);
+            if !time.is_finite() {
+                break;
+            }
+            for (stage, q) in std::mem::take(&mut *t.log.borrow_mut()) {
+                if stage == 0 {
+                    assert!(late[q as usize], "particle {q} had the pipeline's stage 2 already");
+                    ahead += 1;
+                }
+            }
+            served += 1;
+            late[p] = false;
+            let next = if again[p] {
+                f64::INFINITY
+            } else {
+                again[p] = true;
+                let next = time + 0.5 * cal.width;
+                late[p] = cal.bucket_of(next) == cal.current;
+                next
+            };
+            t.times[p] = next;
+            cal.set(p, next);
+        }
+        assert_eq!(served, 2 * n);
+        assert!(ahead > n / 10, "the hook came {ahead} times for {n} late entries or so");
     }
 
     #[test]
