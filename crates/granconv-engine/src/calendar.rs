@@ -711,6 +711,15 @@ mod tests {
         }
     }
 
+    /// `n` particles spread evenly over time, 0.37 apart from t = 1, in a
+    /// calendar built for them, with their prefetch calls logged.
+    fn logged_calendar(n: usize) -> (Logged, Calendar) {
+        let t = Logged { times: (0..n).map(|k| 1.0 + 0.37 * k as f64).collect(), log: Default::default() };
+        let mut cal = Calendar::new(n);
+        cal.rebuild(&t);
+        (t, cal)
+    }
+
     #[test]
     fn each_event_gets_the_three_prefetch_stages_in_order_before_it_is_served() {
         // 400 particles spread evenly over time, each served once: every one
@@ -718,9 +727,7 @@ mod tests {
         // that order and before it was served; stage 3 only for the bucket
         // being served, stage 2 only for live entries of the next
         let n = 400;
-        let mut t = Logged { times: (0..n).map(|k| 1.0 + 0.37 * k as f64).collect(), log: Default::default() };
-        let mut cal = Calendar::new(n);
-        cal.rebuild(&t);
+        let (mut t, mut cal) = logged_calendar(n);
         let (mut served, mut history) = (0, vec![]);
         let first_bucket = cal.bucket_of(t.times[0]);
         loop {
@@ -760,9 +767,7 @@ mod tests {
         // entries only (and those the rebuild put straight into the heap,
         // for which no pipeline ran), and for some
         let n = 400;
-        let mut t = Logged { times: (0..n).map(|k| 1.0 + 0.37 * k as f64).collect(), log: Default::default() };
-        let mut cal = Calendar::new(n);
-        cal.rebuild(&t);
+        let (mut t, mut cal) = logged_calendar(n);
         let mut late: Vec<bool> = t.times.iter().map(|&x| cal.bucket_of(x) <= cal.current).collect();
         let mut again = vec![false; n];
         let (mut ahead, mut served) = (0, 0);
