@@ -35,9 +35,9 @@ struct Entry {
     /// Bits of the (non-negative) time: their integer order is the time order.
     time_bits: u64,
     particle: u32,
-    /// Put into the heap by `place` (a bucket being served, after the
-    /// pipeline's stage 2 for it, or a rebuild): stage 2 comes one event
-    /// ahead instead
+    /// Put into the heap by [`Calendar::place`] (a bucket being served,
+    /// after the pipeline's stage 2 for it, or a rebuild): stage 2 comes one
+    /// event ahead instead
     late: bool,
 }
 
@@ -225,7 +225,7 @@ impl Calendar {
         // the stale entries dropped)
         self.sets_since_rebuild += 1;
         if time.is_finite() {
-            self.place(Entry { time_bits: time.to_bits(), particle: particle as u32, late: false });
+            self.place(time, particle as u32);
         }
     }
 
@@ -283,22 +283,24 @@ impl Calendar {
         }
     }
 
+    /// Puts particle's entry for (finite) `time` where its bucket is: into
+    /// the heap (flagged `late`) when that bucket is being served or past.
     #[inline(always)]
-    fn place(&mut self, e: Entry) {
-        let b = self.bucket_of(f64::from_bits(e.time_bits));
+    fn place(&mut self, time: f64, particle: u32) {
+        let b = self.bucket_of(time);
         if b <= self.current {
-            self.heap.push(Reverse(Entry { late: true, ..e }));
+            self.heap.push(Reverse(Entry { time_bits: time.to_bits(), particle, late: true }));
         } else if b < self.fine_end() {
             let slot = (b & (self.fine.len() as u64 - 1)) as usize;
-            self.fine[slot] = self.link(self.fine[slot], e.particle);
+            self.fine[slot] = self.link(self.fine[slot], particle);
         } else {
             let c = b >> self.shift;
             if c < self.base + self.coarse.len() as u64 {
                 let slot = (c & (self.coarse.len() as u64 - 1)) as usize;
                 let fine = (b & ((1 << self.shift) - 1)) as u8;
-                self.coarse[slot] = self.link_far(self.coarse[slot], e.particle, fine);
+                self.coarse[slot] = self.link_far(self.coarse[slot], particle, fine);
             } else {
-                self.overflow = self.link_far(self.overflow, e.particle, 0);
+                self.overflow = self.link_far(self.overflow, particle, 0);
             }
         }
     }
@@ -499,7 +501,7 @@ impl Calendar {
         self.drain_far_list(head, |cal, p, _| {
             let t = times.time(p as usize);
             if t.is_finite() {
-                cal.place(Entry { time_bits: t.to_bits(), particle: p, late: false });
+                cal.place(t, p);
             }
         });
     }
@@ -542,7 +544,7 @@ impl Calendar {
         for i in 0..self.n {
             let t = times.time(i);
             if t.is_finite() {
-                self.place(Entry { time_bits: t.to_bits(), particle: i as u32, late: false });
+                self.place(t, i as u32);
             }
         }
     }
