@@ -90,7 +90,7 @@ const MAX_SPAN_SHIFT: u32 = 8;
 /// Entries a chunk holds.
 const CHUNK: usize = 6;
 /// Entries a coarse bucket's chunk holds.
-const FAR_CHUNK: usize = 11;
+const FAR_CHUNK: usize = 12;
 
 /// A run of up to `CHUNK` particles of one fine bucket, in half a cache
 /// line; a bucket is a linked list of chunks (`next` an index into the pool
@@ -110,14 +110,29 @@ struct Chunk {
 /// A run of up to `FAR_CHUNK` entries of one coarse bucket, in a cache
 /// line: each particle with the fine bucket it goes to within the coarse
 /// one (`fine`), so that splitting the coarse bucket reads no event times.
+/// Every chunk of a list but its head is full; how full the head is, is
+/// kept beside the list's head ([`FarList`]), not in the chunk.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 struct FarChunk {
     particle: [u32; FAR_CHUNK],
     fine: [u8; FAR_CHUNK],
-    len: u8,
     next: u32,
 }
+
+/// A list of coarse chunks: its head in `far_pool` (or `NIL`) and the
+/// number of entries in the head chunk. Appending an entry reads only this
+/// (in the small array of the coarse ring's heads, which stays in cache)
+/// and writes into the head chunk: a store, which need not wait for the
+/// chunk's line (at N = 10^6, reading the head chunk's count to append was
+/// a cache miss, about 5% of the time).
+#[derive(Clone, Copy, Debug)]
+struct FarList {
+    head: u32,
+    len: u32,
+}
+
+const EMPTY: FarList = FarList { head: NIL, len: 0 };
 
 const NIL: u32 = u32::MAX;
 
@@ -145,10 +160,10 @@ pub struct Calendar {
     fine: Vec<u32>,
     /// Heads of the coarse ring's buckets in `far_pool` (a power of two of
     /// them): coarse buckets [split, base + its length).
-    coarse: Vec<u32>,
-    /// Head of the list (in `far_pool`, the fine bucket unused) of entries
-    /// beyond the coarse ring.
-    overflow: u32,
+    coarse: Vec<FarList>,
+    /// The list (in `far_pool`, the fine bucket unused) of entries beyond
+    /// the coarse ring.
+    overflow: FarList,
     /// Fine buckets' chunks, and coarse buckets' and the overflow's (which
     /// take turns: the overflow fills as the coarse ring's turn runs out,
     /// and is spilled into it as the next turn starts); freed chunks are
@@ -173,14 +188,14 @@ impl Calendar {
             n,
             // until the first rebuild chooses Δt, every event (but one at
             // t = 0) falls beyond the rings and waits in the overflow list,
-            // eleven to a chunk: the events set while a simulation is built
+            // twelve to a chunk: the events set while a simulation is built
             // (two per disk) never fill the heap
             width: 1.0,
             inv_width: f64::MAX,
             shift: 0,
             fine: vec![NIL; 2],
-            coarse: vec![NIL; 1],
-            overflow: NIL,
+            coarse: vec![EMPTY; 1],
+            overflow: EMPTY,
             pool: Vec::new(),
             free: NIL,
             // about 0.2 coarse chunks a particle (and the same for the
@@ -199,7 +214,8 @@ impl Calendar {
 
     /// Bytes the calendar holds (capacities, so what it has allocated).
     pub fn bytes(&self) -> usize {
-        (self.fine.capacity() + self.coarse.capacity()) * 4
+        self.fine.capacity() * 4
+            + self.coarse.capacity() * std::mem::size_of::<FarList>()
             + self.pool.capacity() * std::mem::size_of::<Chunk>()
             + self.far_pool.capacity() * std::mem::size_of::<FarChunk>()
             + self.heap.capacity() * std::mem::size_of::<Entry>()
@@ -256,23 +272,20 @@ impl Calendar {
     }
 
     /// The same for a coarse bucket's list, the entry going to fine bucket
-    /// `fine` of it.
+    /// `fine` of it; returns the new list.
     #[inline(always)]
-    fn link_far(&mut self, head: u32, particle: u32, fine: u8) -> u32 {
-        if head != NIL {
-            let c = &mut self.far_pool[head as usize];
-            let k = c.len as usize;
-            if k < FAR_CHUNK {
-                c.particle[k] = particle;
-                c.fine[k] = fine;
-                c.len += 1;
-                return head;
-            }
+    fn link_far(&mut self, list: FarList, particle: u32, fine: u8) -> FarList {
+        let k = list.len as usize;
+        if list.head != NIL && k < FAR_CHUNK {
+            let c = &mut self.far_pool[list.head as usize];
+            c.particle[k] = particle;
+            c.fine[k] = fine;
+            return FarList { head: list.head, len: list.len + 1 };
         }
-        let mut chunk = FarChunk { particle: [0; FAR_CHUNK], fine: [0; FAR_CHUNK], len: 1, next: head };
+        let mut chunk = FarChunk { particle: [0; FAR_CHUNK], fine: [0; FAR_CHUNK], next: list.head };
         chunk.particle[0] = particle;
         chunk.fine[0] = fine;
-        if self.far_free != NIL {
+        let head = if self.far_free != NIL {
             let k = self.far_free;
             self.far_free = self.far_pool[k as usize].next;
             self.far_pool[k as usize] = chunk;
@@ -280,7 +293,8 @@ impl Calendar {
         } else {
             self.far_pool.push(chunk);
             (self.far_pool.len() - 1) as u32
-        }
+        };
+        FarList { head, len: 1 }
     }
 
     /// Puts particle's entry for (finite) `time` where its bucket is: into
@@ -308,16 +322,16 @@ impl Calendar {
     /// Unlinks a whole list of coarse chunks, handing each particle and its
     /// fine bucket to `f` and each chunk back to the free list.
     #[inline]
-    fn drain_far_list(&mut self, head: u32, mut f: impl FnMut(&mut Self, u32, u8)) {
-        let mut k = head;
+    fn drain_far_list(&mut self, list: FarList, mut f: impl FnMut(&mut Self, u32, u8)) {
+        let (mut k, mut len) = (list.head, list.len as usize);
         while k != NIL {
             let c = self.far_pool[k as usize];
             self.far_pool[k as usize].next = self.far_free;
             self.far_free = k;
-            for (&p, &fine) in c.particle.iter().zip(&c.fine).take(c.len as usize) {
+            for (&p, &fine) in c.particle.iter().zip(&c.fine).take(len) {
                 f(self, p, fine);
             }
-            k = c.next;
+            (k, len) = (c.next, FAR_CHUNK);
         }
     }
 
@@ -433,7 +447,7 @@ impl Calendar {
             self.spill_overflow(times);
         }
         let slot = (c & (self.coarse.len() as u64 - 1)) as usize;
-        let head = std::mem::replace(&mut self.coarse[slot], NIL);
+        let head = std::mem::replace(&mut self.coarse[slot], EMPTY);
         let first = c << self.shift;
         let mask = self.fine.len() as u64 - 1;
         self.drain_far_list(head, |cal, p, fine| {
@@ -497,7 +511,7 @@ impl Calendar {
     /// time was replaced by a nearer one is placed again beside that one's
     /// own entry, a copy the liveness checks above make harmless.
     fn spill_overflow<T: EventTimes + ?Sized>(&mut self, times: &T) {
-        let head = std::mem::replace(&mut self.overflow, NIL);
+        let head = std::mem::replace(&mut self.overflow, EMPTY);
         self.drain_far_list(head, |cal, p, _| {
             let t = times.time(p as usize);
             if t.is_finite() {
@@ -516,9 +530,9 @@ impl Calendar {
         self.far_pool.clear();
         self.free = NIL;
         self.far_free = NIL;
-        self.overflow = NIL;
+        self.overflow = EMPTY;
         self.fine.iter_mut().for_each(|h| *h = NIL);
-        self.coarse.iter_mut().for_each(|h| *h = NIL);
+        self.coarse.iter_mut().for_each(|h| *h = EMPTY);
         let finite = || (0..self.n).map(|p| times.time(p)).filter(|t| t.is_finite());
         let count = finite().count();
         if count == 0 {
@@ -536,8 +550,8 @@ impl Calendar {
         self.shift = (buckets.trailing_zeros()).div_ceil(2).min(MAX_SPAN_SHIFT);
         self.width = width;
         self.inv_width = 1.0 / width;
-        resize_exactly(&mut self.fine, 2 << self.shift);
-        resize_exactly(&mut self.coarse, buckets >> self.shift);
+        resize_exactly(&mut self.fine, 2 << self.shift, NIL);
+        resize_exactly(&mut self.coarse, buckets >> self.shift, EMPTY);
         self.current = self.bucket_of(now);
         self.split = (self.current >> self.shift) + 2;
         self.base = self.split;
@@ -551,9 +565,9 @@ impl Calendar {
 }
 
 /// Makes `heads` `len` empty lists, holding no more memory than those.
-fn resize_exactly(heads: &mut Vec<u32>, len: usize) {
+fn resize_exactly<H: Copy>(heads: &mut Vec<H>, len: usize, empty: H) {
     heads.clear();
-    heads.resize(len, NIL);
+    heads.resize(len, empty);
     heads.shrink_to_fit();
 }
 
@@ -799,6 +813,26 @@ mod tests {
         }
         assert_eq!(served, 2 * n);
         assert!(ahead > n / 10, "the hook came {ahead} times for {n} late entries or so");
+    }
+
+    #[test]
+    fn a_coarse_list_hands_out_each_entry_it_was_given_once() {
+        // the head chunk's count lives beside the list: a drain must take
+        // that many from the head and whole chunks after it, no more (a
+        // spare slot read as an entry would be a stale copy: harmless to
+        // the order, but work) and no fewer
+        for k in [0, 1, FAR_CHUNK - 1, FAR_CHUNK, FAR_CHUNK + 1, 3 * FAR_CHUNK + 5] {
+            let mut cal = Calendar::new(100);
+            let mut list = EMPTY;
+            for p in 0..k as u32 {
+                list = cal.link_far(list, p, (p % 7) as u8);
+            }
+            let mut out = vec![];
+            cal.drain_far_list(list, |_, p, fine| out.push((p, fine)));
+            out.sort();
+            let given: Vec<(u32, u8)> = (0..k as u32).map(|p| (p, (p % 7) as u8)).collect();
+            assert_eq!(out, given, "{k} entries");
+        }
     }
 
     #[test]
