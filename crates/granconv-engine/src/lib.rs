@@ -41,6 +41,7 @@ pub mod flight;
 mod init;
 pub mod kind;
 pub mod ledger;
+mod lines;
 pub mod neighbors;
 pub mod observer;
 mod pages;

@@ -14,6 +14,8 @@
 
 use std::collections::BTreeMap;
 
+use crate::lines::LineVec;
+
 /// Disks a grid cell holds before the grid grows (from
 /// `WIDE_CELLS_BELOW` disks).
 const FIRST_SLOTS: usize = 7;
@@ -67,7 +69,7 @@ pub struct ShellGrid {
     pub(crate) slots: usize,
     /// Per cell: [count, index, index, …], `slots + 1` entries; the count
     /// is the cell's disks, those spilled included.
-    cells: Vec<u32>,
+    cells: LineVec,
     /// The disks past each full cell's slots, in the cell's order (only
     /// cells with some).
     spilled: BTreeMap<u32, Vec<u32>>,
@@ -108,7 +110,7 @@ impl ShellGrid {
             inv_cell_h: ny as f64 / height,
             periodic_x,
             slots,
-            cells: vec![0; nx * ny * (slots + 1)],
+            cells: LineVec::zeroed(nx * ny * (slots + 1)),
             spilled: BTreeMap::new(),
             spilled_len: 0,
             spill_limit: nx * ny / SPILL_PER_GROWTH + SPILL_FREE,
@@ -216,7 +218,7 @@ impl ShellGrid {
     /// Doubles every cell's slots; spilled disks move into them, in order.
     fn grow(&mut self) {
         let (old, slots) = (self.slots + 1, 2 * self.slots + 1);
-        let mut cells = vec![0; self.nx * self.ny * (slots + 1)];
+        let mut cells = LineVec::zeroed(self.nx * self.ny * (slots + 1));
         for c in 0..self.nx * self.ny {
             let count = (self.cells[c * old] as usize).min(self.slots);
             cells[c * (slots + 1)..c * (slots + 1) + count + 1]
@@ -421,7 +423,7 @@ impl ShellGrid {
     /// them costs at most the grid's own size (about 37 bytes a disk), and
     /// the peak measured at N = 10^6 did not change.
     pub(crate) fn advise_huge_pages(&self) {
-        crate::pages::advise_huge(&self.cells);
+        crate::pages::advise_huge(&self.cells[..]);
         crate::pages::advise_huge(&self.centres);
     }
 
@@ -439,7 +441,7 @@ impl ShellGrid {
     /// Bytes the grid holds.
     pub fn bytes(&self) -> usize {
         let spilled: usize = self.spilled.values().map(|v| v.capacity() * 4 + 48).sum();
-        self.cells.len() * 4 + self.centres.len() * 8 + spilled
+        self.cells.bytes() + self.centres.len() * 8 + spilled
     }
 }
 
@@ -469,7 +471,7 @@ fn last_match<const S: usize>(row: &[u32], j: u32, len: usize) -> usize {
 /// 7, and spilling them cost about 5% of the speed).
 #[derive(Clone, Debug)]
 pub struct NeighborTable {
-    items: Vec<u32>,
+    items: LineVec,
     /// Spilled lists, `spill_stride` u32 each (only the first `length`
     /// are entries; the length stays in the inline row).
     spill: Vec<u32>,
@@ -493,7 +495,7 @@ impl NeighborTable {
     /// Lists whose inline rows hold `inline` neighbours.
     pub fn with_inline(n: usize, inline: usize) -> Self {
         NeighborTable {
-            items: vec![0; n * (inline + 1)],
+            items: LineVec::zeroed(n * (inline + 1)),
             spill: Vec::new(),
             spill_stride: 2 * (inline + 1),
             free_spill: Vec::new(),
@@ -506,7 +508,7 @@ impl NeighborTable {
     /// row).
     pub fn renumber(&mut self, order: &[u32], new_index: &[u32]) {
         let mut done = vec![0u64; order.len().div_ceil(64)];
-        crate::state::permute_rows_in_place(&mut self.items, self.inline + 1, order, &mut done);
+        crate::state::permute_rows_in_place(&mut self.items[..], self.inline + 1, order, &mut done);
         for i in 0..order.len() {
             for j in self.row_mut(i) {
                 *j = new_index[*j as usize];
@@ -684,12 +686,12 @@ impl NeighborTable {
 
     /// Asks for huge pages under the inline rows (`pages.rs`).
     pub(crate) fn advise_huge_pages(&self) {
-        crate::pages::advise_huge(&self.items);
+        crate::pages::advise_huge(&self.items[..]);
     }
 
     /// Bytes the table holds.
     pub fn bytes(&self) -> usize {
-        (self.items.capacity() + self.spill.capacity() + self.free_spill.capacity()) * 4
+        self.items.bytes() + (self.spill.capacity() + self.free_spill.capacity()) * 4
     }
 }
 
