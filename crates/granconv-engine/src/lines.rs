@@ -12,8 +12,9 @@
 //! (`bytemuck`'s cast, which the compiler folds: no more work an access
 //! than a `Vec<u32>`'s). Zeroing it writes every byte, where `vec![0u32;
 //! n]` gets pages the kernel zeroes when first touched; both users write
-//! every line anyway (every row at the first shells, every cell's count at
-//! each renumbering), so the resident memory is the same.
+//! into nearly every page anyway (the rows of the disks with neighbours at
+//! the first shells, every cell's count at each renumbering): the peak
+//! memory at N = 10^6 was 191 bytes a disk before and after.
 
 use std::ops::{Deref, DerefMut};
 
