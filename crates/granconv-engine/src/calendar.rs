@@ -447,10 +447,10 @@ impl Calendar {
             self.spill_overflow(times);
         }
         let slot = (c & (self.coarse.len() as u64 - 1)) as usize;
-        let head = std::mem::replace(&mut self.coarse[slot], EMPTY);
+        let list = std::mem::replace(&mut self.coarse[slot], EMPTY);
         let first = c << self.shift;
         let mask = self.fine.len() as u64 - 1;
-        self.drain_far_list(head, |cal, p, fine| {
+        self.drain_far_list(list, |cal, p, fine| {
             let s = ((first + fine as u64) & mask) as usize;
             cal.fine[s] = cal.link(cal.fine[s], p);
         });
@@ -511,8 +511,8 @@ impl Calendar {
     /// time was replaced by a nearer one is placed again beside that one's
     /// own entry, a copy the liveness checks above make harmless.
     fn spill_overflow<T: EventTimes + ?Sized>(&mut self, times: &T) {
-        let head = std::mem::replace(&mut self.overflow, EMPTY);
-        self.drain_far_list(head, |cal, p, _| {
+        let list = std::mem::replace(&mut self.overflow, EMPTY);
+        self.drain_far_list(list, |cal, p, _| {
             let t = times.time(p as usize);
             if t.is_finite() {
                 cal.place(t, p);
