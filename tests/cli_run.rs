@@ -358,3 +358,42 @@ fn bench_against_another_binary_prints_medians_ratio_and_memory() {
     let err = String::from_utf8_lossy(&r.stderr);
     assert!(err.contains("--against") && err.contains("/nonexistent/granconv"), "{err}");
 }
+
+#[test]
+fn bench_times_spheres_in_a_periodic_cube_and_refuses_options_it_cannot_honour() {
+    let r = granconv(&[
+        "bench",
+        "--dimensions",
+        "3",
+        "--n",
+        "500",
+        "--volume-fraction",
+        "0.3",
+        "--warmup",
+        "5",
+        "--measure",
+        "5",
+    ]);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    let out = String::from_utf8(r.stdout).unwrap();
+    let mut lines = out.lines();
+    let header: Vec<&str> = lines.next().unwrap().split_whitespace().collect();
+    assert_eq!(header[3], "coll/s");
+    let row: Vec<f64> = lines.next().unwrap().split_whitespace().map(|v| v.parse().unwrap()).collect();
+    // 500 spheres, 10 collisions a sphere timed (5 each way: ×N/2)
+    assert_eq!((row[0], row[1]), (500.0, 1250.0));
+    assert!(row[3] > 0.0 && row[5] > 1.0, "{row:?}");
+    for (args, message) in [
+        (&["bench", "--dimensions", "3", "--set", "system.n=10"][..], "--config and --set describe 2D runs"),
+        (&["bench", "--volume-fraction", "0.2"][..], "--volume-fraction and --shell need --dimensions 3"),
+        (&["bench", "--dimensions", "3", "--volume-fraction", "0.6"][..], "--volume-fraction must be in (0, 0.5]"),
+        (&["bench", "--dimensions", "3", "--shell=-1"][..], "--shell must be positive"),
+    ] {
+        let r = granconv(args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(message) && err.lines().count() == 1, "{args:?}: {err}");
+    }
+    let r = granconv(&["bench", "--dimensions", "4"]);
+    assert_eq!(r.status.code(), Some(2));
+}

@@ -38,17 +38,42 @@ pub struct BenchArgs {
     /// Runs per binary with --against.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..))]
     pub runs: u32,
+    /// 3: elastic unit spheres in a fully periodic cube at
+    /// --volume-fraction (the system of Smallenburg's EDMD benchmark), in
+    /// place of the paper's box of disks
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+    pub dimensions: u8,
+    /// The spheres' volume fraction with --dimensions 3
+    #[arg(long, value_name = "PHI")]
+    pub volume_fraction: Option<f64>,
+    /// Shell half-side in σ with --dimensions 3 (default 0.15: spheres at
+    /// φ = 0.25–0.45 have two to three times a disk's neighbours in 2D's
+    /// 0.6 shells)
+    #[arg(long, value_name = "SIGMA")]
+    pub shell: Option<f64>,
 }
 
 /// Warm-up collisions per particle for N disks when none is given.
+/// The shell half-side of --dimensions 3: at N = 4000, φ = 0.25, 0.6
+/// gave 35 neighbours a sphere and 2.8 × 10⁵ coll/s, 0.1 / 0.15 / 0.2 / 0.3
+/// gave 4.5 / 5.4 / 5.6 / 5.2 × 10⁵; at φ = 0.45 0.1 / 0.15 / 0.2 gave
+/// 7.2 / 7.2 / 6.6 × 10⁵ (one run each: ARCHITECTURE.md, "What was
+/// measured").
+const SPHERE_SHELL: f64 = 0.15;
+
+/// Collisions per sphere of warm-up with --dimensions 3: the elastic gas
+/// is at equilibrium (Maxwellian, the CS pressure) well within 100 from
+/// its lattice start (tests/spheres.rs in the engine crate).
+const SPHERE_WARMUP: f64 = 100.0;
+
 fn default_warmup(n: usize) -> f64 {
     if n <= 10_000 { 5000.0 } else { 200.0 }
 }
 
 /// Times one simulation: warm-up, then `measure` collisions per particle;
 /// prints a row.
-fn time_one<K: granconv::engine::ParticleKind>(
-    mut sim: Simulation<K>,
+fn time_one<K: granconv::engine::ParticleKind, D: granconv::engine::Dim>(
+    mut sim: Simulation<K, D>,
     n: usize,
     warmup: f64,
     measure: f64,
@@ -80,7 +105,56 @@ fn time_one<K: granconv::engine::ParticleKind>(
     Ok(())
 }
 
+/// The periodic cube of elastic unit spheres `bench --dimensions 3` times.
+fn sphere_cube(n: usize, phi: f64, shell: f64) -> granconv::engine::Params {
+    use granconv::engine::boundary::{HorizontalWall, SideWalls};
+    let side = (n as f64 * std::f64::consts::PI / (6.0 * phi)).cbrt();
+    granconv::engine::Params {
+        n,
+        width: side,
+        height: side,
+        gravity: 0.0,
+        restitution: 1.0,
+        bottom: HorizontalWall::Elastic,
+        top: HorizontalWall::Elastic,
+        sides: SideWalls::Periodic,
+        wall_temperature: 1.0,
+        pair_collisions: true,
+        shell,
+        seed: 1,
+        tc: 0.0,
+        depth: Some(granconv::engine::DepthBox { length: side, walls: SideWalls::Periodic }),
+        periodic_y: true,
+    }
+}
+
+/// The arguments that only make sense with --dimensions 3, checked.
+fn sphere_options(args: &BenchArgs) -> Result<Option<(f64, f64)>, CliError> {
+    if args.dimensions == 2 {
+        if args.volume_fraction.is_some() || args.shell.is_some() {
+            return Err(CliError::Input("--volume-fraction and --shell need --dimensions 3".into()));
+        }
+        return Ok(None);
+    }
+    if args.config.is_some() || !args.set.is_empty() {
+        return Err(CliError::Input(
+            "--dimensions 3 times the periodic cube of spheres: --config and --set describe 2D runs (3D configs are not read yet)"
+                .into(),
+        ));
+    }
+    let phi = args.volume_fraction.unwrap_or(0.25);
+    if !(phi > 0.0 && phi <= 0.5) {
+        return Err(CliError::Input(format!("--volume-fraction must be in (0, 0.5], not {phi}")));
+    }
+    let shell = args.shell.unwrap_or(SPHERE_SHELL);
+    if !(shell > 0.0 && shell.is_finite()) {
+        return Err(CliError::Input(format!("--shell must be positive, not {shell}")));
+    }
+    Ok(Some((phi, shell)))
+}
+
 pub fn run(args: BenchArgs) -> Result<(), CliError> {
+    let spheres = sphere_options(&args)?;
     if let Some(other) = &args.against {
         return against(&args, other);
     }
@@ -89,11 +163,20 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         "N", "collisions", "cpu_seconds", "coll/s", "events/c", "neighbours", "shells/c", "stale/c"
     );
     for &n in &args.n {
+        let warmup = args.warmup.unwrap_or(if spheres.is_some() { SPHERE_WARMUP } else { default_warmup(n) });
+        if let Some((phi, shell)) = spheres {
+            let sim = Simulation::<_, granconv::engine::Three>::build(
+                sphere_cube(n, phi, shell),
+                granconv::engine::Monodisperse,
+            )
+            .map_err(|e| CliError::Input(e.to_string()))?;
+            time_one(sim, n, warmup, args.measure)?;
+            continue;
+        }
         let mut sets = args.set.clone();
         sets.push(format!("system.n={n}"));
         let config = Config::load(args.config.as_deref(), &sets)?;
         let params = config.resolve().params;
-        let warmup = args.warmup.unwrap_or(default_warmup(n));
         let bad = |e: granconv::engine::InitError| CliError::Input(e.to_string());
         // the same dispatch as a run: one smooth unit species on the
         // zero-sized kind, anything else on the mixture kind
@@ -127,6 +210,15 @@ fn child_bench(binary: &std::path::Path, args: &BenchArgs, n: usize, warmup: f64
     }
     if let Some(c) = &args.config {
         cmd.arg("--config").arg(c);
+    }
+    if args.dimensions == 3 {
+        cmd.arg("--dimensions").arg("3");
+        if let Some(phi) = args.volume_fraction {
+            cmd.arg("--volume-fraction").arg(phi.to_string());
+        }
+        if let Some(shell) = args.shell {
+            cmd.arg("--shell").arg(shell.to_string());
+        }
     }
     let name = binary.display();
     let mut child = cmd
@@ -195,7 +287,7 @@ fn against(args: &BenchArgs, other: &std::path::Path) -> Result<(), CliError> {
         "N", "runs", "this_coll/s", "other_coll/s", "ratio", "this_bytes/N", "other_bytes/N"
     );
     for n in sizes {
-        let warmup = args.warmup.unwrap_or(default_warmup(n));
+        let warmup = args.warmup.unwrap_or(if args.dimensions == 3 { SPHERE_WARMUP } else { default_warmup(n) });
         let (mut mine, mut theirs) = (Vec::new(), Vec::new());
         let (mut rss_mine, mut rss_theirs) = (0u64, 0u64);
         for k in 0..args.runs {

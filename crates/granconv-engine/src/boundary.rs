@@ -171,6 +171,9 @@ pub enum Wall {
     Top,
     Left,
     Right,
+    /// The depth walls of a 3D box, at z = 0 and z = D.
+    Front,
+    Back,
 }
 
 /// Normal speed leaving a thermal wall at temperature `temperature` (per

@@ -5,6 +5,7 @@
 //! needs of a disk sits in one 64-byte cache line.
 
 use crate::calendar::EventTimes;
+use crate::dim::{Dim, Two};
 use serde::{Deserialize, Serialize};
 
 /// Fixed-point scale of x momenta: 2⁴⁴ units per unit momentum (m σ / τ).
@@ -19,11 +20,14 @@ pub(crate) fn px_to_fixed(p: f64) -> i64 {
     (p * PX_SCALE).round() as i64
 }
 
-/// One disk, stored as of its own last update time `t`, with its shell and
-/// its pending event.
+/// One disk (or sphere: `D` is the dimension), stored as of its own last
+/// update time `t`, with its shell and its pending event. In 2D the record
+/// is one 64-byte line; a sphere's z, v_z and shell z (`depth`) make it
+/// two.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[serde(bound = "")]
 #[repr(C, align(64))]
-pub struct Disk {
+pub struct Disk<D: Dim = Two> {
     pub x: f64,
     pub y: f64,
     pub vy: f64,
@@ -46,6 +50,9 @@ pub struct Disk {
     /// Number of the disk in the initial state (disks are renumbered to
     /// keep neighbours close in memory).
     pub id: u32,
+    /// The third coordinate: nothing in 2D (zero bytes), z, v_z and the
+    /// shell's z in 3D.
+    pub depth: D::Depth,
 }
 
 /// Position and velocity of one disk at a given time.
@@ -112,9 +119,9 @@ impl EventTimes for [EventCache] {
 /// event about to be handled (at N >= 10^5 each is a cache miss, taken in
 /// the shadow of the bucket's other events instead of in the event's own
 /// path).
-pub(crate) struct EventView<'a, K> {
+pub(crate) struct EventView<'a, K, D: Dim = Two> {
     pub events: &'a [EventCache],
-    pub disks: &'a [Disk],
+    pub disks: &'a [Disk<D>],
     pub rows: &'a crate::neighbors::NeighborTable,
     pub grid: &'a crate::neighbors::ShellGrid,
     pub kind: &'a K,
@@ -130,7 +137,7 @@ pub(crate) struct EventView<'a, K> {
     pub centres: bool,
 }
 
-impl<K: crate::kind::ParticleKind> EventView<'_, K> {
+impl<K: crate::kind::ParticleKind, D: Dim> EventView<'_, K, D> {
     /// Where disk `particle`'s next shell will be centred if its pending
     /// event is leaving its shell: its position at that time plus the lead
     /// along its velocity, as `rebuild_shell` works it out (x not wrapped:
@@ -146,7 +153,7 @@ impl<K: crate::kind::ParticleKind> EventView<'_, K> {
     }
 }
 
-impl<K: crate::kind::ParticleKind> EventTimes for EventView<'_, K> {
+impl<K: crate::kind::ParticleKind, D: Dim> EventTimes for EventView<'_, K, D> {
     #[inline(always)]
     fn time(&self, particle: usize) -> f64 {
         self.events.time(particle)
@@ -176,8 +183,11 @@ impl<K: crate::kind::ParticleKind> EventTimes for EventView<'_, K> {
             // row
             2 => {
                 if self.events[particle].is_shell_exit() {
-                    let (x, y) = self.next_shell_centre(particle);
-                    self.grid.prefetch_around(x, y);
+                    // (in 3D the grid's layers are not guessed: no hint)
+                    if !D::THREE {
+                        let (x, y) = self.next_shell_centre(particle);
+                        self.grid.prefetch_around(x, y);
+                    }
                     self.grid.prefetch_centre(particle);
                     for &k in self.rows.of(particle) {
                         self.grid.prefetch_centre(k as usize);
@@ -206,7 +216,7 @@ impl<K: crate::kind::ParticleKind> EventTimes for EventView<'_, K> {
                     for &k in self.rows.of(particle) {
                         prefetch(self.rows.row_start(k as usize));
                     }
-                    if self.centres {
+                    if self.centres && !D::THREE {
                         let (x, y) = self.next_shell_centre(particle);
                         self.grid.prefetch_centres_around(x, y);
                     }
@@ -242,4 +252,7 @@ pub(crate) const EV_RIGHT: u32 = u32::MAX - 4;
 /// Not a collision: a moving wall asked to be looked at again (the disk is
 /// re-predicted, nothing else happens).
 pub(crate) const EV_RECHECK: u32 = u32::MAX - 5;
+/// The depth walls of a 3D box, at z = 0 and z = D.
+pub(crate) const EV_FRONT: u32 = u32::MAX - 6;
+pub(crate) const EV_BACK: u32 = u32::MAX - 7;
 pub(crate) const EV_NONE: u32 = u32::MAX;

@@ -109,6 +109,23 @@ pub fn pair_collision_candidate(dx: f64, dy: f64, dvx: f64, dvy: f64, sigma2: f6
     (t, (b < 0.0) & (disc >= 0.0))
 }
 
+/// [`pair_collision_candidate`] for spheres: (dx, dy, dz), (dvx, dvy,
+/// dvz), the same root (in 2D, D = [`crate::Two`], dz and dvz are not
+/// read and this is `pair_collision_candidate` operation for operation).
+#[inline(always)]
+pub fn pair_collision_candidate_in<D: crate::dim::Dim>(rel: &[f64; 7]) -> (f64, bool) {
+    let [dx, dy, dvx, dvy, sigma2, dz, dvz] = *rel;
+    if !D::THREE {
+        return pair_collision_candidate(dx, dy, dvx, dvy, sigma2);
+    }
+    let b = dx * dvx + dy * dvy + dz * dvz;
+    let c = dx * dx + dy * dy + dz * dz - sigma2;
+    let v2 = dvx * dvx + dvy * dvy + dvz * dvz;
+    let disc = b * b - v2 * c;
+    let t = (c / (-b + disc.max(0.0).sqrt())).max(0.0);
+    (t, (b < 0.0) & (disc >= 0.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,6 +4,7 @@
 //! roll, and nothing in the system can remove it).
 
 use crate::boundary::SideWalls;
+use crate::dim::{DepthData, Dim};
 use crate::disk::{Disk, DiskState, EV_NONE, px_to_fixed};
 use crate::kind::ParticleKind;
 use crate::simulation::Params;
@@ -30,6 +31,8 @@ pub enum InitError {
     Overlap { a: usize, b: usize, distance: f64, contact: f64 },
     #[error("disk {id} of the initial state has a velocity that is not a finite number")]
     NotFinite { id: usize },
+    #[error("bad box: {0}")]
+    BadGeometry(String),
 }
 
 /// Random sequential addition works up to its jamming limit (0.547 in 2D);
@@ -41,11 +44,14 @@ const RANDOM_PLACEMENT_LIMIT: f64 = 0.40;
 /// Maxwellian velocities, v ~ N(0, T/m) per component, and Σ m v_x = 0
 /// exactly. Disk k (id k) has the kind's data k. Returns the disks and
 /// the kind.
-pub fn initial_disks<K: ParticleKind, R: rand::Rng>(
+pub fn initial_disks<K: ParticleKind, D: Dim, R: rand::Rng>(
     p: &Params,
     kind: K,
     rng: &mut R,
-) -> Result<(Vec<Disk>, K), InitError> {
+) -> Result<(Vec<Disk<D>>, K), InitError> {
+    if D::THREE {
+        return initial_spheres(p, kind, rng);
+    }
     let diameter = kind.max_diameter();
     let fraction = p.n as f64 * std::f64::consts::PI * diameter * diameter / (4.0 * p.width * p.height);
     let positions = if fraction < RANDOM_PLACEMENT_LIMIT {
@@ -62,7 +68,7 @@ pub fn initial_disks<K: ParticleKind, R: rand::Rng>(
         key(a).partial_cmp(&key(b)).unwrap()
     });
 
-    let mut disks: Vec<Disk> = positions
+    let mut disks: Vec<Disk<D>> = positions
         .into_iter()
         .enumerate()
         .map(|(k, [x, y])| {
@@ -73,6 +79,103 @@ pub fn initial_disks<K: ParticleKind, R: rand::Rng>(
         })
         .collect();
     zero_momentum_x(&mut disks);
+    for (k, d) in disks.iter_mut().enumerate() {
+        d.id = k as u32;
+        d.partner = EV_NONE;
+    }
+    Ok((disks, kind))
+}
+
+/// Spheres on N random sites of a simple cubic lattice (spacing the
+/// largest that still has N sites, at least a largest diameter: every
+/// kind starts apart), with Maxwellian velocities v ~ N(0, T/m) per
+/// component, Σ m v_x = 0 exactly and the mean v_z taken out. A simple
+/// cubic lattice holds up to a volume fraction π/6 ≈ 0.52 (less next to
+/// walls); denser boxes are refused. The lattice melts within a few
+/// collisions per sphere.
+fn initial_spheres<K: ParticleKind, D: Dim, R: rand::Rng>(
+    p: &Params,
+    kind: K,
+    rng: &mut R,
+) -> Result<(Vec<Disk<D>>, K), InitError> {
+    let diameter = kind.max_diameter();
+    let depth = p.depth.expect("a 3D box has a depth (check_geometry)");
+    let radius = 0.5 * diameter;
+    // per axis: where the centres may go, and whether it wraps
+    let axes = [
+        (0.0, p.width, p.sides == SideWalls::Periodic),
+        (p.bottom.reach(), p.height, p.periodic_y),
+        (0.0, depth.length, depth.walls == SideWalls::Periodic),
+    ];
+    let sites_along = |a: f64, (lo, hi, periodic): (f64, f64, bool)| -> Vec<f64> {
+        if periodic {
+            let count = ((hi - lo) / a).floor() as usize;
+            let step = (hi - lo) / count.max(1) as f64;
+            (0..count).map(|k| lo + (k as f64 + 0.5) * step).collect()
+        } else {
+            let usable = hi - lo - diameter;
+            if usable < 0.0 {
+                return Vec::new();
+            }
+            let count = (usable / a).floor() as usize + 1;
+            let step = if count > 1 { usable / (count - 1) as f64 } else { 0.0 };
+            (0..count).map(|k| lo + radius + if count > 1 { k as f64 * step } else { 0.5 * usable }).collect()
+        }
+    };
+    let least = diameter * (1.0 + 1e-6);
+    let mut spacing = (p.volume() / p.n as f64).cbrt().max(least);
+    let count = |a: f64| axes.iter().map(|&axis| sites_along(a, axis).len()).product::<usize>();
+    while count(spacing) < p.n && spacing > least {
+        spacing = (spacing * 0.995).max(least);
+    }
+    if count(spacing) < p.n {
+        let fraction = p.n as f64 * std::f64::consts::PI * diameter.powi(3) / (6.0 * p.volume());
+        return Err(InitError::BadGeometry(format!(
+            "cannot place {} spheres without overlap in a {} x {} x {} box (volume fraction {fraction:.4}, every sphere counted at the largest diameter); at most {} fit on a simple cubic lattice: lower system.n or the volume fraction",
+            p.n,
+            p.width,
+            p.height,
+            depth.length,
+            count(spacing)
+        )));
+    }
+    let [xs, ys, zs] = axes.map(|axis| sites_along(spacing, axis));
+    let mut sites: Vec<[f64; 3]> = Vec::with_capacity(xs.len() * ys.len() * zs.len());
+    for &y in &ys {
+        for &z in &zs {
+            for &x in &xs {
+                sites.push([x, y, z]);
+            }
+        }
+    }
+    // N sites at random, kept in lattice order (near in space, near in memory)
+    for k in 0..p.n {
+        let pick = rng.random_range(k..sites.len());
+        sites.swap(k, pick);
+    }
+    sites.truncate(p.n);
+    sites.sort_by(|a, b| (a[1], a[2], a[0]).partial_cmp(&(b[1], b[2], b[0])).unwrap());
+    let mut disks: Vec<Disk<D>> = sites
+        .into_iter()
+        .enumerate()
+        .map(|(k, [x, y, z])| {
+            let sd = (p.wall_temperature * kind.inverse_mass(k)).sqrt();
+            let vx: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
+            let vy: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
+            let vz: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
+            let mut d: Disk<D> = Disk { x, y, vy, t: 0.0, pxq: px_to_fixed(kind.mass(k) * vx), ..Default::default() };
+            d.depth.set(z, vz);
+            d
+        })
+        .collect();
+    zero_momentum_x(&mut disks);
+    // the mean z momentum out (to round-off: v_z is not in fixed point)
+    let total_mass: f64 = (0..p.n).map(|k| kind.mass(k)).sum();
+    let pz: f64 = disks.iter().enumerate().map(|(k, d)| kind.mass(k) * d.depth.vz()).sum();
+    for d in disks.iter_mut() {
+        let (z, vz) = (d.depth.z(), d.depth.vz());
+        d.depth.set(z, vz - pz / total_mass);
+    }
     for (k, d) in disks.iter_mut().enumerate() {
         d.id = k as u32;
         d.partner = EV_NONE;
@@ -108,7 +211,11 @@ fn around(i: usize, j: usize, nx: usize, ny: usize, periodic: bool, mut visit: i
 /// box, two overlap, or a number is not finite. The x momenta are taken in
 /// fixed point as they are (a state from a granconv run keeps Σ p_x = 0
 /// exactly).
-pub fn given_disks<K: ParticleKind>(p: &Params, kind: &K, states: &[DiskState]) -> Result<Vec<Disk>, InitError> {
+pub fn given_disks<K: ParticleKind, D: Dim>(
+    p: &Params,
+    kind: &K,
+    states: &[DiskState],
+) -> Result<Vec<Disk<D>>, InitError> {
     if states.len() != p.n {
         return Err(InitError::Count { found: states.len(), expected: p.n });
     }
@@ -204,7 +311,7 @@ pub fn given_disks<K: ParticleKind>(p: &Params, kind: &K, states: &[DiskState]) 
 
 /// Subtracts the mean x momentum in exact integer arithmetic, spreading the
 /// remainder of the division one unit at a time, so Σ p_x is exactly 0.
-fn zero_momentum_x(disks: &mut [Disk]) {
+fn zero_momentum_x<D: Dim>(disks: &mut [Disk<D>]) {
     let n = disks.len() as i128;
     if n == 0 {
         return;

@@ -14,6 +14,7 @@
 //!     n: 200, width: 30.0, height: 30.0, gravity: 0.01, restitution: 0.9,
 //!     bottom: HorizontalWall::Thermal, top: HorizontalWall::Elastic, sides: SideWalls::Elastic,
 //!     wall_temperature: 1.0, pair_collisions: true, shell: 0.6, seed: 1, tc: 0.0,
+//!     depth: None, periodic_y: false,
 //! };
 //! let mut sim = Simulation::new(params).unwrap();
 //! sim.run(Stop::PairCollisions(10_000), &mut ()).unwrap();
@@ -36,6 +37,7 @@
 pub mod boundary;
 pub mod calendar;
 pub mod collision;
+pub mod dim;
 pub mod disk;
 pub mod flight;
 mod init;
@@ -51,6 +53,7 @@ pub mod simulation;
 pub mod state;
 
 pub use boundary::Wall;
+pub use dim::{Depth, DepthBox, Dim, NoDepth, Three, Two};
 pub use disk::{Disk, DiskState};
 pub use init::InitError;
 pub use kind::{Grain, Mixture, Monodisperse, ParticleKind, PerDiskMass, Roughness, WallSpin};

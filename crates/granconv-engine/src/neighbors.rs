@@ -62,9 +62,22 @@ pub(crate) fn padded<const N: usize>(list: &[u32], pad: u32) -> [u32; N] {
 pub struct ShellGrid {
     nx: usize,
     ny: usize,
+    /// Layers along z (1 in 2D): cell (x, y, z) is (z·ny + y)·nx + x.
+    nz: usize,
     inv_cell_w: f64,
     inv_cell_h: f64,
+    inv_cell_d: f64,
     periodic_x: bool,
+    periodic_y: bool,
+    periodic_z: bool,
+    /// Whether a scan must go through [`ShellGrid::gather_general`]: more
+    /// than one layer, or y periodic (the 2D box and channel keep the
+    /// planar scan, [`ShellGrid::gather_around`]).
+    general: bool,
+    /// The least cell side the grid was made for.
+    min_side: f64,
+    /// Cells in a scan's block: 9, or 27 with several layers.
+    block: usize,
     /// Disks a cell holds in its slots (7, 15, 31, …).
     pub(crate) slots: usize,
     /// Per cell: [count, index, index, …], `slots + 1` entries; the count
@@ -83,6 +96,8 @@ pub struct ShellGrid {
     /// record's): a scan reads 8 bytes a candidate from here, neighbours in
     /// space being near in index, instead of a cache line of its record.
     centres: Vec<[f32; 2]>,
+    /// The z of each shell centre (3D only; else empty).
+    centres_z: Vec<f32>,
 }
 
 /// The grid grows once more than one entry in this many cells is spilled
@@ -106,9 +121,16 @@ impl ShellGrid {
         ShellGrid {
             nx,
             ny,
+            nz: 1,
             inv_cell_w: nx as f64 / width,
             inv_cell_h: ny as f64 / height,
+            inv_cell_d: 0.0,
             periodic_x,
+            periodic_y: false,
+            periodic_z: false,
+            general: false,
+            min_side,
+            block: 9,
             slots,
             cells: LineVec::zeroed(nx * ny * (slots + 1)),
             spilled: BTreeMap::new(),
@@ -116,7 +138,55 @@ impl ShellGrid {
             spill_limit: nx * ny / SPILL_PER_GROWTH + SPILL_FREE,
             spills: 0,
             centres: vec![[0.0; 2]; n],
+            centres_z: Vec::new(),
         }
+    }
+
+    /// The same grid with y periodic and, for a 3D box (`layers`: its depth
+    /// and whether z is periodic), layers of cells along z.
+    pub fn with_layers(mut self, layers: Option<(f64, bool)>, periodic_y: bool) -> Self {
+        self.periodic_y = periodic_y;
+        if let Some((depth, periodic_z)) = layers {
+            self.nz = ((depth / self.min_side).floor() as usize).max(1);
+            self.inv_cell_d = self.nz as f64 / depth;
+            self.periodic_z = periodic_z;
+            self.centres_z = vec![0.0; self.centres.len()];
+            self.cells = LineVec::zeroed(self.cell_count() * (self.slots + 1));
+            self.spill_limit = self.cell_count() / SPILL_PER_GROWTH + SPILL_FREE;
+        }
+        self.general = self.nz > 1 || periodic_y;
+        self.block = if self.nz > 1 { 27 } else { 9 };
+        self
+    }
+
+    /// Number of cells, all layers.
+    #[inline(always)]
+    fn cell_count(&self) -> usize {
+        self.nx * self.ny * self.nz
+    }
+
+    /// The cell of a point in 3D (clamped into the grid).
+    #[inline]
+    pub fn cell_at_3d(&self, x: f64, y: f64, z: f64) -> usize {
+        let cz = ((z * self.inv_cell_d) as isize).clamp(0, self.nz as isize - 1) as usize;
+        cz * self.nx * self.ny + self.cell_at(x, y)
+    }
+
+    /// Number of layers along z (1 in 2D).
+    pub fn layers(&self) -> usize {
+        self.nz
+    }
+
+    /// Records disk i's shell centre's z (3D).
+    #[inline(always)]
+    pub fn set_centre_z(&mut self, i: usize, z: f32) {
+        self.centres_z[i] = z;
+    }
+
+    /// Disk k's shell centre's z, as the grid was told (3D).
+    #[inline(always)]
+    pub fn centre_z(&self, k: u32) -> f32 {
+        self.centres_z[k as usize]
     }
 
     /// The cell of a point (clamped into the grid).
@@ -135,8 +205,8 @@ impl ShellGrid {
     /// Empties every cell (the cells' counts only: the words past the last
     /// cell, which round the array up to whole cache lines, are no cell's).
     pub fn clear(&mut self) {
-        let stride = self.slots + 1;
-        self.cells[..self.nx * self.ny * stride].iter_mut().step_by(stride).for_each(|c| *c = 0);
+        let (stride, count) = (self.slots + 1, self.cell_count());
+        self.cells[..count * stride].iter_mut().step_by(stride).for_each(|c| *c = 0);
         self.spilled.clear();
         self.spilled_len = 0;
     }
@@ -219,8 +289,8 @@ impl ShellGrid {
     /// Doubles every cell's slots; spilled disks move into them, in order.
     fn grow(&mut self) {
         let (old, slots) = (self.slots + 1, 2 * self.slots + 1);
-        let mut cells = LineVec::zeroed(self.nx * self.ny * (slots + 1));
-        for c in 0..self.nx * self.ny {
+        let mut cells = LineVec::zeroed(self.cell_count() * (slots + 1));
+        for c in 0..self.cell_count() {
             let count = (self.cells[c * old] as usize).min(self.slots);
             cells[c * (slots + 1)..c * (slots + 1) + count + 1]
                 .copy_from_slice(&self.cells[c * old..c * old + count + 1]);
@@ -247,7 +317,8 @@ impl ShellGrid {
     /// [`ShellGrid::gather_around`]'s order.
     pub fn for_each_around(&self, cell: usize, mut f: impl FnMut(u32, [f32; 2])) {
         let mut disks = vec![0; self.most_around()];
-        let count = self.gather_around(cell, &mut disks);
+        let count =
+            if self.general { self.gather_general(cell, &mut disks) } else { self.gather_around(cell, &mut disks) };
         for &k in &disks[..count] {
             f(k, self.centres[k as usize]);
         }
@@ -266,6 +337,7 @@ impl ShellGrid {
     /// (the cells' slots are copied whole, past the disks they hold).
     #[inline(always)]
     pub fn gather_around(&self, cell: usize, out: &mut [u32]) -> usize {
+        debug_assert!(!self.general, "a planar grid with walls above and below");
         let (nx, ny) = (self.nx, self.ny);
         let (cx, cy) = (cell % nx, cell / nx);
         // the distinct columns: cx - 1, cx, cx + 1, wrapped or cut
@@ -298,24 +370,71 @@ impl ShellGrid {
         count.unwrap_or_else(|| self.cell_by_cell(rows, cols, ncols, out))
     }
 
+    /// [`ShellGrid::gather_around`] with y periodic or several layers: the
+    /// distinct cells of the 3 × 3 (× 3) block, each direction wrapped when
+    /// periodic and cut at a wall, layer by layer, row by row, column by
+    /// column, each cell's slots then its spilled disks.
+    pub fn gather_general(&self, cell: usize, out: &mut [u32]) -> usize {
+        let (nx, ny, nz) = (self.nx, self.ny, self.nz);
+        let (cx, cy, cz) = (cell % nx, (cell / nx) % ny, cell / (nx * ny));
+        let around = |c: usize, n: usize, periodic: bool| {
+            let mut list = [usize::MAX; 3];
+            let mut len = 0;
+            for d in [-1isize, 0, 1] {
+                let mut k = c as isize + d;
+                if periodic {
+                    k = k.rem_euclid(n as isize);
+                } else if k < 0 || k >= n as isize {
+                    continue;
+                }
+                if !list[..len].contains(&(k as usize)) {
+                    list[len] = k as usize;
+                    len += 1;
+                }
+            }
+            (list, len)
+        };
+        let (cols, ncols) = around(cx, nx, self.periodic_x);
+        let (rows, nrows) = around(cy, ny, self.periodic_y);
+        let (layers, nlayers) = around(cz, nz, self.periodic_z);
+        let mut at = 0;
+        for &z in &layers[..nlayers] {
+            for &y in &rows[..nrows] {
+                for &x in &cols[..ncols] {
+                    let c = (z * ny + y) * nx + x;
+                    at = self.copy_cell(c, out, at);
+                }
+            }
+        }
+        at
+    }
+
+    /// Cell c's disks (its slots, then its spilled ones) written to `out`
+    /// from `at`; returns where the next cell's go.
+    #[inline(always)]
+    fn copy_cell(&self, c: usize, out: &mut [u32], at: usize) -> usize {
+        let stride = self.slots + 1;
+        let count = self.cells[c * stride] as usize;
+        let slots = &self.cells[c * stride + 1..c * stride + 1 + count.min(self.slots)];
+        out[at..at + slots.len()].copy_from_slice(slots);
+        let mut at = at + slots.len();
+        if count > self.slots {
+            let extra = &self.spilled[&(c as u32)];
+            out[at..at + extra.len()].copy_from_slice(extra);
+            at += extra.len();
+        }
+        at
+    }
+
     /// [`ShellGrid::gather_around`] a cell at a time: each cell's slots,
     /// then its spilled disks.
     #[cold]
     fn cell_by_cell(&self, rows: std::ops::Range<usize>, cols: [usize; 3], ncols: usize, out: &mut [u32]) -> usize {
-        let stride = self.slots + 1;
         let mut at = 0;
         for y in rows {
             for &x in &cols[..ncols] {
                 let c = y * self.nx + x;
-                let count = self.cells[c * stride] as usize;
-                let slots = &self.cells[c * stride + 1..c * stride + 1 + count.min(self.slots)];
-                out[at..at + slots.len()].copy_from_slice(slots);
-                at += slots.len();
-                if count > self.slots {
-                    let extra = &self.spilled[&(c as u32)];
-                    out[at..at + extra.len()].copy_from_slice(extra);
-                    at += extra.len();
-                }
+                at = self.copy_cell(c, out, at);
             }
         }
         at
@@ -416,7 +535,7 @@ impl ShellGrid {
     /// The most disks a 3 × 3 block of cells can hold.
     #[inline(always)]
     pub fn most_around(&self) -> usize {
-        9 * self.slots + self.spilled_len
+        self.block * self.slots + self.spilled_len
     }
 
     /// Asks for huge pages under the cells and centres (`pages.rs`). Cells
@@ -426,6 +545,9 @@ impl ShellGrid {
     pub(crate) fn advise_huge_pages(&self) {
         crate::pages::advise_huge(&self.cells[..]);
         crate::pages::advise_huge(&self.centres);
+        if !self.centres_z.is_empty() {
+            crate::pages::advise_huge(&self.centres_z);
+        }
     }
 
     /// Cell c's disks in its order: its slots, then its spilled ones.
@@ -442,7 +564,7 @@ impl ShellGrid {
     /// Bytes the grid holds.
     pub fn bytes(&self) -> usize {
         let spilled: usize = self.spilled.values().map(|v| v.capacity() * 4 + 48).sum();
-        self.cells.bytes() + self.centres.len() * 8 + spilled
+        self.cells.bytes() + self.centres.len() * 8 + self.centres_z.len() * 4 + spilled
     }
 }
 

@@ -10,33 +10,43 @@
 
 use crate::Simulation;
 use crate::boundary::Wall;
+use crate::dim::{Dim, Two};
 use crate::kind::{Monodisperse, ParticleKind};
 
-pub trait Observer<K: ParticleKind = Monodisperse> {
+pub trait Observer<K: ParticleKind = Monodisperse, D: Dim = Two> {
     /// The state at a uniform sampling time `time` (disks are at their own
     /// last update; [`Simulation::state_at`] extrapolates them to `time`).
     #[inline(always)]
-    fn sample(&mut self, sim: &Simulation<K>, time: f64) {
+    fn sample(&mut self, sim: &Simulation<K, D>, time: f64) {
         let _ = (sim, time);
     }
-    /// A disk hit `wall` at `time`; velocities (vx, vy) before and after.
+    /// A disk hit `wall` at `time`; velocities (vx, vy) before and after
+    /// (a depth wall of a 3D box changes v_z alone: both the same).
     #[inline(always)]
     fn wall_hit(&mut self, wall: Wall, time: f64, before: [f64; 2], after: [f64; 2]) {
         let _ = (wall, time, before, after);
     }
+    /// A pair collision at `time`: `virial` is r_ij · J_i, the contact
+    /// vector from j to i (nearest image) dotted with the impulse i took,
+    /// whose sum over collisions per unit time and volume, divided by the
+    /// dimension, is the collisional pressure (docs/MODEL.md).
+    #[inline(always)]
+    fn pair_collision(&mut self, time: f64, virial: f64) {
+        let _ = (time, virial);
+    }
     /// The end of an averaging window (called by the run driver, never by
     /// the engine's event loop).
     #[inline(always)]
-    fn end_window(&mut self, sim: &Simulation<K>) {
+    fn end_window(&mut self, sim: &Simulation<K, D>) {
         let _ = sim;
     }
 }
 
-impl<K: ParticleKind> Observer<K> for () {}
+impl<K: ParticleKind, D: Dim> Observer<K, D> for () {}
 
-impl<K: ParticleKind, O: Observer<K> + ?Sized> Observer<K> for &mut O {
+impl<K: ParticleKind, D: Dim, O: Observer<K, D> + ?Sized> Observer<K, D> for &mut O {
     #[inline(always)]
-    fn sample(&mut self, sim: &Simulation<K>, time: f64) {
+    fn sample(&mut self, sim: &Simulation<K, D>, time: f64) {
         (**self).sample(sim, time);
     }
     #[inline(always)]
@@ -44,14 +54,18 @@ impl<K: ParticleKind, O: Observer<K> + ?Sized> Observer<K> for &mut O {
         (**self).wall_hit(wall, time, before, after);
     }
     #[inline(always)]
-    fn end_window(&mut self, sim: &Simulation<K>) {
+    fn pair_collision(&mut self, time: f64, virial: f64) {
+        (**self).pair_collision(time, virial);
+    }
+    #[inline(always)]
+    fn end_window(&mut self, sim: &Simulation<K, D>) {
         (**self).end_window(sim);
     }
 }
 
-impl<K: ParticleKind, O: Observer<K>> Observer<K> for Option<O> {
+impl<K: ParticleKind, D: Dim, O: Observer<K, D>> Observer<K, D> for Option<O> {
     #[inline(always)]
-    fn sample(&mut self, sim: &Simulation<K>, time: f64) {
+    fn sample(&mut self, sim: &Simulation<K, D>, time: f64) {
         if let Some(o) = self {
             o.sample(sim, time);
         }
@@ -63,7 +77,13 @@ impl<K: ParticleKind, O: Observer<K>> Observer<K> for Option<O> {
         }
     }
     #[inline(always)]
-    fn end_window(&mut self, sim: &Simulation<K>) {
+    fn pair_collision(&mut self, time: f64, virial: f64) {
+        if let Some(o) = self {
+            o.pair_collision(time, virial);
+        }
+    }
+    #[inline(always)]
+    fn end_window(&mut self, sim: &Simulation<K, D>) {
         if let Some(o) = self {
             o.end_window(sim);
         }
@@ -72,9 +92,9 @@ impl<K: ParticleKind, O: Observer<K>> Observer<K> for Option<O> {
 
 macro_rules! tuple_observer {
     ($($name:ident . $index:tt),+) => {
-        impl<K: ParticleKind, $($name: Observer<K>),+> Observer<K> for ($($name,)+) {
+        impl<K: ParticleKind, Dm: Dim, $($name: Observer<K, Dm>),+> Observer<K, Dm> for ($($name,)+) {
             #[inline(always)]
-            fn sample(&mut self, sim: &Simulation<K>, time: f64) {
+            fn sample(&mut self, sim: &Simulation<K, Dm>, time: f64) {
                 $(self.$index.sample(sim, time);)+
             }
             #[inline(always)]
@@ -82,7 +102,11 @@ macro_rules! tuple_observer {
                 $(self.$index.wall_hit(wall, time, before, after);)+
             }
             #[inline(always)]
-            fn end_window(&mut self, sim: &Simulation<K>) {
+            fn pair_collision(&mut self, time: f64, virial: f64) {
+                $(self.$index.pair_collision(time, virial);)+
+            }
+            #[inline(always)]
+            fn end_window(&mut self, sim: &Simulation<K, Dm>) {
                 $(self.$index.end_window(sim);)+
             }
         }

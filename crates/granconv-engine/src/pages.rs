@@ -117,6 +117,8 @@ mod tests {
             shell: 0.6,
             seed: 3,
             tc: 0.0,
+            depth: None,
+            periodic_y: false,
         };
         let huge_under_disks = |s: &crate::Simulation| {
             let d = &s.state.disks.disks;

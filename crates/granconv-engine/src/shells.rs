@@ -8,6 +8,7 @@
 //! along a Z-order curve of their shell cells, so that disks near in space
 //! are near in memory.
 
+use crate::dim::{DepthData, Dim};
 use crate::disk::{EV_RECHECK, prefetch};
 use crate::flight::{time_to_fall, time_to_leave_linear, time_to_rise, wrap};
 use crate::kind::ParticleKind;
@@ -83,6 +84,27 @@ fn holds(list: &[u32], j: u32) -> bool {
     list.iter().fold(false, |found, &k| found | (k == j))
 }
 
+/// Where a sphere's new shell is centred: [`centre_ahead`] in 3D, the
+/// lead in units of the fastest of the three components.
+#[inline(always)]
+pub(crate) fn centre_ahead_3d(p: [f64; 3], v: [f64; 3], lead: f64) -> [f64; 3] {
+    let lead = lead / v[0].abs().max(v[1].abs()).max(v[2].abs()).max(1e-300);
+    [p[0] + lead * v[0], p[1] + lead * v[1], p[2] + lead * v[2]]
+}
+
+/// Interleaves the bits of x, y and z, 10 each (Z-order curve in 3D).
+fn morton_3d(x: u32, y: u32, z: u32) -> u32 {
+    fn spread(v: u32) -> u32 {
+        let mut v = v & 0x3ff;
+        v = (v | (v << 16)) & 0x0300_00ff;
+        v = (v | (v << 8)) & 0x0300_f00f;
+        v = (v | (v << 4)) & 0x030c_30c3;
+        v = (v | (v << 2)) & 0x0924_9249;
+        v
+    }
+    spread(x) | (spread(y) << 1) | (spread(z) << 2)
+}
+
 /// Interleaves the bits of x and y (Z-order curve).
 fn morton(x: u32, y: u32) -> u64 {
     fn spread(v: u32) -> u64 {
@@ -97,32 +119,57 @@ fn morton(x: u32, y: u32) -> u64 {
     spread(x) | (spread(y) << 1)
 }
 
-impl<K: ParticleKind> Simulation<K> {
+/// A coordinate moved back into [0, length) after a step out of it.
+#[inline(always)]
+fn wrap_once(x: &mut f64, length: f64) {
+    if *x >= length {
+        *x -= length;
+    } else if *x < 0.0 {
+        *x += length;
+    }
+}
+
+impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     /// Gives disk i a new shell centred on where it is now, and refreshes
     /// the neighbour lists on both sides.
     #[inline(always)]
     pub(crate) fn rebuild_shell(&mut self, i: usize) {
-        if self.periodic {
-            let w = self.params.width;
+        if self.periodic_any {
+            let (w, h, depth) = (self.params.width, self.params.height, self.depth);
+            let (px, py, pz) = (self.periodic, self.periodic_y, self.periodic_z);
             let d = self.disk_mut(i);
-            if d.x >= w {
-                d.x -= w;
-            } else if d.x < 0.0 {
-                d.x += w;
+            if px {
+                wrap_once(&mut d.x, w);
+            }
+            if py {
+                wrap_once(&mut d.y, h);
+            }
+            if D::THREE && pz {
+                let (mut z, vz) = (d.depth.z(), d.depth.vz());
+                wrap_once(&mut z, depth);
+                d.depth.set(z, vz);
             }
         }
-        let old_cell = self.shell_cell(self.shell_centre(i));
+        let old_cell = self.cell_of(i);
         let d = *self.disk(i);
         let vx = self.vx(i);
         let was_there = self.grid.remove(i, old_cell);
         debug_assert!(was_there || self.state.counters.events == 0, "only the first shells are new");
         // centre the shell ahead of the disk, kept unwrapped next to it
         // (wrapped only to find its cell)
-        let (cx, cy) = centre_ahead(d.x, d.y, vx, d.vy, SHELL_LEAD * self.params.shell);
-        let c32 = [cx as f32, cy as f32];
+        let lead = SHELL_LEAD * self.params.shell;
+        let c32 = if D::THREE {
+            let [cx, cy, cz] = centre_ahead_3d([d.x, d.y, d.depth.z()], [vx, d.vy, d.depth.vz()], lead);
+            self.disk_mut(i).depth.set_shell_z(cz as f32);
+            self.grid.set_centre_z(i, cz as f32);
+            [cx as f32, cy as f32]
+        } else {
+            let (cx, cy) = centre_ahead(d.x, d.y, vx, d.vy, lead);
+            [cx as f32, cy as f32]
+        };
         self.disk_mut(i).shell = c32;
         let c = self.shell_centre(i);
-        let cell = self.shell_cell(c);
+        let cell = self.cell_of(i);
         self.grid.insert(i, cell, c32);
         if !self.params.pair_collisions {
             self.predict_shell(i);
@@ -223,9 +270,20 @@ impl<K: ParticleKind> Simulation<K> {
     /// cell `cell`), in the grid's scan order: written to the start of
     /// `out` (lengthened when the grid has grown), their number returned.
     fn find_neighbors(&self, i: usize, cell: usize, c: [f64; 2], out: &mut Vec<u32>) -> usize {
+        if self.periodic_y {
+            self.find_neighbors_in::<true>(i, cell, c, out)
+        } else {
+            self.find_neighbors_in::<false>(i, cell, c, out)
+        }
+    }
+
+    /// [`Simulation::find_neighbors`], y periodic (`PY`) or not.
+    #[inline(always)]
+    fn find_neighbors_in<const PY: bool>(&self, i: usize, cell: usize, c: [f64; 2], out: &mut Vec<u32>) -> usize {
         let reach = 2.0 * self.params.shell;
-        let w = self.params.width;
-        let periodic = self.periodic;
+        let (w, h, depth) = (self.params.width, self.params.height, self.depth);
+        let (periodic, periodic_z) = (self.periodic, self.periodic_z);
+        let cz = self.disk(i).depth.shell_z() as f64;
         let kind = &self.state.disks.kind;
         // the candidates first, into `out` itself; then, branch-free, every
         // candidate is written back over them, the count moving on only for
@@ -233,7 +291,10 @@ impl<K: ParticleKind> Simulation<K> {
         if out.len() <= self.grid.most_around() {
             out.resize(self.grid.most_around() + 1, 0);
         }
-        let candidates = self.grid.gather_around(cell, out);
+        // (the planar scan for a 2D box with walls above and below; the
+        // general one, layers and y wrapped, else)
+        let candidates =
+            if PY || D::THREE { self.grid.gather_general(cell, out) } else { self.grid.gather_around(cell, out) };
         let out = &mut out[..candidates];
         let mut found = 0;
         for at in 0..candidates {
@@ -248,10 +309,25 @@ impl<K: ParticleKind> Simulation<K> {
             // only if the gap between the squares grown by 2·shell is below
             // their contact distance
             let ex = (dx - reach).max(0.0);
-            let ey = ((c[1] - m[1] as f64).abs() - reach).max(0.0);
+            let mut dy = (c[1] - m[1] as f64).abs();
+            if PY {
+                dy = wrap(dy, h);
+                dy = dy.min(h - dy);
+            }
+            let ey = (dy - reach).max(0.0);
+            let mut gap = ex * ex + ey * ey;
+            if D::THREE {
+                let mut dz = (cz - self.grid.centre_z(k) as f64).abs();
+                if periodic_z {
+                    dz = wrap(dz, depth);
+                    dz = dz.min(depth - dz);
+                }
+                let ez = (dz - reach).max(0.0);
+                gap += ez * ez;
+            }
             let contact = kind.contact(i, k as usize);
             out[found] = k;
-            found += ((k as usize != i) & (ex * ex + ey * ey < contact * contact * (1.0 + 1e-9))) as usize;
+            found += ((k as usize != i) & (gap < contact * contact * (1.0 + 1e-9))) as usize;
         }
         found
     }
@@ -260,8 +336,11 @@ impl<K: ParticleKind> Simulation<K> {
     /// shells already there.
     pub(crate) fn insert_shell(&mut self, i: usize) {
         let c = self.shell_centre(i);
-        let cell = self.shell_cell(c);
+        let cell = self.cell_of(i);
         self.grid.insert(i, cell, self.disk(i).shell);
+        if D::THREE {
+            self.grid.set_centre_z(i, self.disk(i).depth.shell_z());
+        }
         if self.params.pair_collisions {
             let mut scratch = std::mem::take(&mut self.new_neighbors);
             let count = self.find_neighbors(i, cell, c, &mut scratch);
@@ -281,16 +360,25 @@ impl<K: ParticleKind> Simulation<K> {
     pub(crate) fn renumber_spatially(&mut self) {
         let n = self.n();
         let (nx, ny) = self.grid.cells();
+        let nz = self.grid.layers();
         // keys of 32 bits: cell coordinates of 16 bits each (a grid more
-        // than 65536 cells across is coarsened for the key alone)
-        let shift = (usize::BITS - (nx.max(ny) - 1).leading_zeros()).saturating_sub(16);
+        // than 65536 cells across is coarsened for the key alone), 10 each
+        // in 3D
+        let bits = if D::THREE { 10 } else { 16 };
+        let shift = (usize::BITS - (nx.max(ny).max(nz) - 1).leading_zeros()).saturating_sub(bits);
         // one buffer of 2N u32 (8 bytes a disk at the peak): sorted as
         // (key, index) pairs, then reused as the order and its inverse
         let mut buf = vec![0u32; 2 * n];
         let (pairs, _) = buf.as_chunks_mut::<2>();
         for (i, pair) in pairs.iter_mut().enumerate() {
-            let cell = self.shell_cell(self.shell_centre(i));
-            *pair = [morton(((cell % nx) >> shift) as u32, ((cell / nx) >> shift) as u32) as u32, i as u32];
+            let cell = self.cell_of(i);
+            let key = if D::THREE {
+                let (x, y, z) = (cell % nx, (cell / nx) % ny, cell / (nx * ny));
+                morton_3d((x >> shift) as u32, (y >> shift) as u32, (z >> shift) as u32)
+            } else {
+                morton(((cell % nx) >> shift) as u32, ((cell / nx) >> shift) as u32) as u32
+            };
+            *pair = [key, i as u32];
         }
         pairs.sort_unstable();
         // the indices, in order, into the first half (read ahead of the
@@ -324,8 +412,11 @@ impl<K: ParticleKind> Simulation<K> {
         self.neighbors.renumber(order, new_index);
         self.grid.clear();
         for i in 0..n {
-            let cell = self.shell_cell(self.shell_centre(i));
+            let cell = self.cell_of(i);
             self.grid.insert(i, cell, self.disk(i).shell);
+            if D::THREE {
+                self.grid.set_centre_z(i, self.disk(i).depth.shell_z());
+            }
         }
         self.schedule_all();
     }
@@ -344,6 +435,25 @@ impl<K: ParticleKind> Simulation<K> {
         self.grid.cell_at(x, c[1])
     }
 
+    /// The grid cell of disk i's shell centre, each periodic coordinate
+    /// wrapped (in 2D with walls above and below, [`Simulation::shell_cell`]).
+    #[inline(always)]
+    pub(crate) fn cell_of(&self, i: usize) -> usize {
+        let c = self.shell_centre(i);
+        if !D::THREE && !self.periodic_y {
+            return self.shell_cell(c);
+        }
+        let x = if self.periodic { wrap(c[0], self.params.width) } else { c[0] };
+        let y = if self.periodic_y { wrap(c[1], self.params.height) } else { c[1] };
+        if D::THREE {
+            let z = self.disk(i).depth.shell_z() as f64;
+            let z = if self.periodic_z { wrap(z, self.depth) } else { z };
+            self.grid.cell_at_3d(x, y, z)
+        } else {
+            self.grid.cell_at(x, y)
+        }
+    }
+
     /// When disk i leaves its square shell.
     #[inline(always)]
     pub(crate) fn predict_shell(&mut self, i: usize) {
@@ -352,9 +462,13 @@ impl<K: ParticleKind> Simulation<K> {
         let g = self.params.gravity;
         let s = self.params.shell;
         let c = self.shell_centre(i);
-        let t_shell = time_to_leave_linear(d.x, vx, c[0] - s, c[0] + s)
+        let mut t_shell = time_to_leave_linear(d.x, vx, c[0] - s, c[0] + s)
             .min(time_to_rise(c[1] + s - d.y, d.vy, g))
             .min(time_to_fall(d.y - (c[1] - s), d.vy, g));
+        if D::THREE {
+            let cz = d.depth.shell_z() as f64;
+            t_shell = t_shell.min(time_to_leave_linear(d.depth.z(), d.depth.vz(), cz - s, cz + s));
+        }
         self.state.disks.events[i].shell = self.state.now + t_shell;
     }
 
@@ -436,6 +550,8 @@ pub(crate) mod tests {
             shell: 0.6,
             seed: 11,
             tc: 0.0,
+            depth: None,
+            periodic_y: false,
         }
     }
 

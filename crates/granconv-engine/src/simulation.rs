@@ -22,11 +22,12 @@
 use crate::boundary::{HorizontalWall, Side, SideWalls, Wall};
 use crate::calendar::Calendar;
 use crate::collision::{Contact, normal_impulse, reduced_mass, tangential_impulse};
+use crate::dim::{DepthBox, DepthData, Dim, Two};
 use crate::disk::{
-    Disk, DiskState, EV_BOTTOM, EV_LEFT, EV_NONE, EV_RECHECK, EV_RIGHT, EV_TOP, EventCache, EventView, PX_UNIT,
-    px_to_fixed,
+    Disk, DiskState, EV_BACK, EV_BOTTOM, EV_FRONT, EV_LEFT, EV_NONE, EV_RECHECK, EV_RIGHT, EV_TOP, EventCache,
+    EventView, PX_UNIT, px_to_fixed,
 };
-use crate::flight::{pair_collision_candidate, time_to_leave_linear};
+use crate::flight::{pair_collision_candidate, pair_collision_candidate_in, time_to_leave_linear};
 use crate::init::{self, InitError};
 use crate::kind::{Monodisperse, ParticleKind, WallSpin};
 use crate::ledger::Counters;
@@ -60,6 +61,72 @@ pub struct Params {
     /// TC model (Luding & McNamara): a collision is elastic when either disk
     /// collided less than `tc` ago; 0 turns it off.
     pub tc: f64,
+    /// The box along z (3D only; `None` in 2D): its depth and walls.
+    pub depth: Option<DepthBox>,
+    /// y periodic (no bottom or top wall, no gravity): with periodic sides
+    /// (and depth) a fully periodic box, for the homogeneous cooling state
+    /// and equilibrium checks. `bottom` and `top` must then be elastic
+    /// (they are not walls).
+    pub periodic_y: bool,
+}
+
+impl Params {
+    /// Whether these parameters describe a box of dimension `D`: its depth
+    /// given exactly in 3D, positive and finite, y periodic only without
+    /// gravity, each periodic direction at least three neighbour cells
+    /// wide. The message names the parameter.
+    pub fn check_geometry<D: Dim>(&self, cell: f64) -> Result<(), String> {
+        match (D::THREE, self.depth) {
+            (false, Some(_)) => return Err("a depth is given for a 2D box (system.dimensions = 2)".into()),
+            (true, None) => return Err("a 3D box needs its depth (system.depth)".into()),
+            (true, Some(depth)) => {
+                if !(depth.length.is_finite() && depth.length > 0.0) {
+                    return Err(format!("the depth must be positive and finite, not {}", depth.length));
+                }
+                if depth.walls == SideWalls::Elastic && depth.length < 1.0 {
+                    return Err(format!(
+                        "a depth of {} cannot hold a sphere between its walls (at least its diameter)",
+                        depth.length
+                    ));
+                }
+                if depth.walls == SideWalls::Periodic && depth.length < 3.0 * cell {
+                    return Err(format!(
+                        "a periodic depth of {} is narrower than three neighbour cells ({} each): make it at least {}",
+                        depth.length,
+                        cell,
+                        3.0 * cell
+                    ));
+                }
+            }
+            (false, None) => {}
+        }
+        if self.periodic_y {
+            if self.gravity != 0.0 {
+                return Err(format!("y cannot be periodic under gravity (gravity = {})", self.gravity));
+            }
+            if self.bottom != HorizontalWall::Elastic || self.top != HorizontalWall::Elastic {
+                return Err("with y periodic there is no bottom or top wall: leave both elastic".into());
+            }
+            if self.height < 3.0 * cell {
+                return Err(format!(
+                    "a periodic height of {} is narrower than three neighbour cells ({} each)",
+                    self.height, cell
+                ));
+            }
+        }
+        if self.sides == SideWalls::Periodic && self.width < 3.0 * cell && (D::THREE || self.periodic_y) {
+            return Err(format!(
+                "a periodic width of {} is narrower than three neighbour cells ({} each)",
+                self.width, cell
+            ));
+        }
+        Ok(())
+    }
+
+    /// The box's volume (its area in 2D).
+    pub fn volume(&self) -> f64 {
+        self.width * self.height * self.depth.map_or(1.0, |d| d.length)
+    }
 }
 
 /// When [`Simulation::run`] returns.
@@ -79,6 +146,11 @@ pub enum Stop {
 pub enum RunError {
     #[error("no event is left to happen at t = {0}: every disk is at rest with nothing to hit")]
     NoEvents(f64),
+}
+
+/// Why a system cannot be built: its geometry or its particles.
+pub(crate) fn geometry_error(message: String) -> InitError {
+    InitError::BadGeometry(message)
 }
 
 /// Disks from which the calendar prefetches what the next events read
@@ -104,9 +176,9 @@ pub(crate) const RENUMBER_EVERY: u64 = 50;
 /// A running simulation: the ground state ([`EngineState`]) and the indexes
 /// derived from it (neighbour grid and lists, calendar), which are rebuilt
 /// from the state and never influence the trajectory.
-pub struct Simulation<K: ParticleKind = Monodisperse> {
+pub struct Simulation<K: ParticleKind = Monodisperse, D: Dim = Two> {
     pub(crate) params: Params,
-    pub(crate) state: EngineState<K>,
+    pub(crate) state: EngineState<K, D>,
     pub(crate) calendar: Calendar,
     pub(crate) grid: ShellGrid,
     pub(crate) neighbors: NeighborTable,
@@ -118,7 +190,15 @@ pub struct Simulation<K: ParticleKind = Monodisperse> {
     pub(crate) gained_neighbors: Vec<u32>,
     // constants derived from params for the hot path
     pub(crate) half_g: f64,
+    /// x periodic (the sides).
     pub(crate) periodic: bool,
+    /// y periodic, and z periodic (3D).
+    pub(crate) periodic_y: bool,
+    pub(crate) periodic_z: bool,
+    /// Any of the three: only then are images looked for.
+    pub(crate) periodic_any: bool,
+    /// The box's depth (3D; 0 in 2D).
+    pub(crate) depth: f64,
     /// Whether a horizontal wall moves (it may ask to look again).
     pub(crate) moving_wall: bool,
     /// Whether the calendar prefetches the next events' data (only where
@@ -145,10 +225,7 @@ impl Simulation<Monodisperse> {
 impl<K: ParticleKind> Simulation<K> {
     /// The initial state for disks of the given kind.
     pub fn with_kind(params: Params, kind: K) -> Result<Self, InitError> {
-        kind.check(params.n).map_err(InitError::BadKind)?;
-        let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
-        let (disks, kind) = init::initial_disks(&params, kind, &mut rng)?;
-        Ok(Simulation::start(params, disks, kind, rng))
+        Simulation::build(params, kind)
     }
 
     /// A simulation at time 0 whose disk k (id k) starts at `states[k]`
@@ -157,9 +234,35 @@ impl<K: ParticleKind> Simulation<K> {
     /// generator is seeded from `params.seed`.
     pub fn from_disk_states(params: Params, kind: K, states: &[DiskState]) -> Result<Self, InitError> {
         kind.check(params.n).map_err(InitError::BadKind)?;
+        params.check_geometry::<Two>(Self::cell_side(&params, &kind)).map_err(geometry_error)?;
         let disks = init::given_disks(&params, &kind, states)?;
         let rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
         Ok(Simulation::start(params, disks, kind, rng))
+    }
+}
+
+impl<K: ParticleKind, D: Dim> Simulation<K, D> {
+    /// The initial state for particles of the given kind in dimension `D`
+    /// (`Simulation::<Monodisperse, Three>::build(params, Monodisperse)` for
+    /// spheres): random non-overlapping positions, Maxwellian velocities,
+    /// total P_x exactly zero. Refused, naming the parameter, when the box
+    /// does not fit the dimension (`Params::check_geometry`) or the kind
+    /// has what this dimension lacks (rough spheres: not yet).
+    pub fn build(params: Params, kind: K) -> Result<Self, InitError> {
+        kind.check(params.n).map_err(InitError::BadKind)?;
+        params.check_geometry::<D>(Self::cell_side(&params, &kind)).map_err(geometry_error)?;
+        if D::THREE && kind.roughness().is_some() {
+            return Err(InitError::BadKind("rough spheres are not available in 3D yet: smooth ones only".into()));
+        }
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
+        let (disks, kind) = init::initial_disks::<K, D, _>(&params, kind, &mut rng)?;
+        Ok(Simulation::start(params, disks, kind, rng))
+    }
+
+    /// The neighbour grid's least cell side: the largest diameter and two
+    /// shell half-sides.
+    fn cell_side(params: &Params, kind: &K) -> f64 {
+        kind.max_diameter() + 2.0 * params.shell
     }
 
     /// Every disk's position and velocity now, in the order of their ids.
@@ -172,7 +275,7 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// A fresh simulation of these disks at time 0: shells, predictions,
     /// calendar, initial energy.
-    fn start(params: Params, disks: Vec<Disk>, kind: K, rng: Xoshiro256PlusPlus) -> Self {
+    fn start(params: Params, disks: Vec<Disk<D>>, kind: K, rng: Xoshiro256PlusPlus) -> Self {
         let n = params.n;
         let last_collision = if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() };
         let mut rng = rng;
@@ -219,8 +322,9 @@ impl<K: ParticleKind> Simulation<K> {
     /// Continues a run from a saved state. The neighbour lists, the grid and
     /// the calendar are rebuilt from the disks: they hold nothing the
     /// trajectory depends on beyond the disks and their pending events.
-    pub fn from_state(params: Params, state: EngineState<K>) -> Result<Self, String> {
+    pub fn from_state(params: Params, state: EngineState<K, D>) -> Result<Self, String> {
         let n = params.n;
+        params.check_geometry::<D>(Self::cell_side(&params, &state.disks.kind))?;
         let set = &state.disks;
         if set.disks.len() != n || set.events.len() != n {
             return Err(format!("the state holds {} disks, the config {n}", set.disks.len()));
@@ -262,20 +366,31 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// A simulation of this state with empty grid, neighbour lists and
     /// calendar, and the constants derived from the parameters.
-    fn assemble(params: Params, state: EngineState<K>) -> Self {
+    fn assemble(params: Params, state: EngineState<K, D>) -> Self {
         let n = params.n;
         let periodic = params.sides == SideWalls::Periodic;
-        let cell = state.disks.kind.max_diameter() + 2.0 * params.shell;
+        let periodic_y = params.periodic_y;
+        let periodic_z = D::THREE && params.depth.is_some_and(|d| d.walls == SideWalls::Periodic);
+        let depth = if D::THREE { params.depth.map_or(0.0, |d| d.length) } else { 0.0 };
+        let cell = Self::cell_side(&params, &state.disks.kind);
+        let layers = if D::THREE { Some((depth, periodic_z)) } else { None };
         Simulation {
             half_g: 0.5 * params.gravity,
             periodic,
+            periodic_y,
+            periodic_z,
+            periodic_any: periodic || periodic_y || periodic_z,
+            depth,
             moving_wall: params.bottom.reach() > 0.0 || params.top.reach() > 0.0,
             prefetch: n >= PREFETCH_FROM,
             prefetch_centres: n >= CENTRES_AHEAD_FROM,
             wide: false,
             calendar: Calendar::new(n),
-            grid: ShellGrid::new(n, params.width, params.height, cell, periodic),
-            neighbors: NeighborTable::new(n),
+            grid: ShellGrid::new(n, params.width, params.height, cell, periodic).with_layers(layers, periodic_y),
+            // spheres have about twice a disk's neighbours (10.6 at φ =
+            // 0.45 with the 3D bench's shells): rows of 15 at any N, which
+            // measured 272 -> 64 bytes a sphere there at N = 1.08 x 10^5
+            neighbors: if D::THREE { NeighborTable::with_inline(n, 15) } else { NeighborTable::new(n) },
             old_neighbors: Vec::with_capacity(64),
             new_neighbors: Vec::with_capacity(64),
             gained_neighbors: Vec::with_capacity(64),
@@ -286,12 +401,12 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// Everything needed to continue this run exactly (a copy of the ground
     /// state).
-    pub fn state(&self) -> EngineState<K> {
+    pub fn state(&self) -> EngineState<K, D> {
         self.state.clone()
     }
 
     /// The ground state, borrowed (what a checkpoint encodes).
-    pub fn ground_state(&self) -> &EngineState<K> {
+    pub fn ground_state(&self) -> &EngineState<K, D> {
         &self.state
     }
 
@@ -343,11 +458,11 @@ impl<K: ParticleKind> Simulation<K> {
     }
 
     #[inline(always)]
-    pub(crate) fn disk(&self, i: usize) -> &Disk {
+    pub(crate) fn disk(&self, i: usize) -> &Disk<D> {
         &self.state.disks.disks[i]
     }
     #[inline(always)]
-    pub(crate) fn disk_mut(&mut self, i: usize) -> &mut Disk {
+    pub(crate) fn disk_mut(&mut self, i: usize) -> &mut Disk<D> {
         &mut self.state.disks.disks[i]
     }
 
@@ -368,7 +483,31 @@ impl<K: ParticleKind> Simulation<K> {
         if self.periodic {
             x = crate::flight::wrap(x, self.params.width);
         }
-        DiskState { x, y: d.y + (d.vy - self.half_g * dt) * dt, vx, vy: d.vy - self.params.gravity * dt }
+        let mut y = d.y + (d.vy - self.half_g * dt) * dt;
+        if self.periodic_y {
+            y = crate::flight::wrap(y, self.params.height);
+        }
+        DiskState { x, y, vx, vy: d.vy - self.params.gravity * dt }
+    }
+
+    /// Particle i's z (wrapped into [0, D) when periodic) and v_z at time
+    /// `t` ≥ its last update (0 and 0 in 2D).
+    #[inline]
+    pub fn depth_at(&self, i: usize, t: f64) -> (f64, f64) {
+        if !D::THREE {
+            return (0.0, 0.0);
+        }
+        let d = &self.disk(i).depth;
+        let mut z = d.z() + d.vz() * (t - self.disk(i).t);
+        if self.periodic_z {
+            z = crate::flight::wrap(z, self.depth);
+        }
+        (z, d.vz())
+    }
+
+    /// The box's depth (0 in 2D).
+    pub fn depth(&self) -> f64 {
+        self.depth
     }
 
     /// Total energy Σ m (v²/2 + g y) + I ω²/2 at the current time.
@@ -377,7 +516,12 @@ impl<K: ParticleKind> Simulation<K> {
             .map(|i| {
                 let s = self.state_at(i, self.state.now);
                 let m = self.kind().mass(i);
-                0.5 * m * (s.vx * s.vx + s.vy * s.vy) + m * self.params.gravity * s.y
+                let mut e = 0.5 * m * (s.vx * s.vx + s.vy * s.vy) + m * self.params.gravity * s.y;
+                if D::THREE {
+                    let vz = self.disk(i).depth.vz();
+                    e += 0.5 * m * vz * vz;
+                }
+                e
             })
             .sum();
         match self.kind().roughness() {
@@ -441,7 +585,8 @@ impl<K: ParticleKind> Simulation<K> {
             .sum()
     }
 
-    /// Mean kinetic temperature Σ m v² / 2N (per degree of freedom), now.
+    /// Mean kinetic temperature Σ m v² / dN (per degree of freedom, d the
+    /// dimension), now.
     pub fn kinetic_temperature(&self) -> f64 {
         self.kinetic_temperature_at(self.state.now)
     }
@@ -452,10 +597,11 @@ impl<K: ParticleKind> Simulation<K> {
         let v2: f64 = (0..self.n())
             .map(|i| {
                 let s = self.state_at(i, t);
-                self.kind().mass(i) * (s.vx * s.vx + s.vy * s.vy)
+                let vz = self.disk(i).depth.vz();
+                self.kind().mass(i) * (s.vx * s.vx + s.vy * s.vy + if D::THREE { vz * vz } else { 0.0 })
             })
             .sum();
-        v2 / (2 * self.n()) as f64
+        v2 / (D::D * self.n()) as f64
     }
 
     /// Total horizontal momentum in the fixed-point units of the engine, exact.
@@ -481,18 +627,51 @@ impl<K: ParticleKind> Simulation<K> {
     pub fn min_distance(&self) -> f64 {
         let mut best = f64::INFINITY;
         let states: Vec<DiskState> = (0..self.n()).map(|i| self.state_at(i, self.state.now)).collect();
+        let depths: Vec<(f64, f64)> = (0..self.n()).map(|i| self.depth_at(i, self.state.now)).collect();
+        let nearest =
+            |d: f64, periodic: bool, length: f64| if periodic { d - length * (d / length).round() } else { d };
         for i in 0..self.n() {
-            self.grid.for_each_around(self.shell_cell(self.shell_centre(i)), |k, _| {
+            self.grid.for_each_around(self.cell_of(i), |k, _| {
                 let k = k as usize;
                 if k > i {
-                    let mut dx = states[i].x - states[k].x;
-                    if self.periodic {
-                        dx -= self.params.width * (dx / self.params.width).round();
-                    }
-                    let dy = states[i].y - states[k].y;
-                    best = best.min((dx * dx + dy * dy).sqrt() / self.kind().contact(i, k));
+                    let dx = nearest(states[i].x - states[k].x, self.periodic, self.params.width);
+                    let dy = nearest(states[i].y - states[k].y, self.periodic_y, self.params.height);
+                    let dz = nearest(depths[i].0 - depths[k].0, self.periodic_z, self.depth);
+                    best = best.min((dx * dx + dy * dy + dz * dz).sqrt() / self.kind().contact(i, k));
                 }
             });
+        }
+        best
+    }
+
+    /// Smallest centre-to-centre distance over all pairs, now, in units of
+    /// their contact distance, from the positions alone (nearest image
+    /// along each periodic direction): O(N²) and independent of the
+    /// neighbour grid and shells, an audit of them (for N up to a few
+    /// thousand).
+    pub fn min_distance_all_pairs(&self) -> f64 {
+        let t = self.state.now;
+        let pos: Vec<[f64; 3]> = (0..self.n())
+            .map(|i| {
+                let a = self.state_at(i, t);
+                [a.x, a.y, self.depth_at(i, t).0]
+            })
+            .collect();
+        let lengths = [self.params.width, self.params.height, self.depth];
+        let periodic = [self.periodic, self.periodic_y, self.periodic_z];
+        let mut best = f64::INFINITY;
+        for i in 0..pos.len() {
+            for j in i + 1..pos.len() {
+                let mut r2 = 0.0;
+                for a in 0..3 {
+                    let mut d = pos[i][a] - pos[j][a];
+                    if periodic[a] {
+                        d -= lengths[a] * (d / lengths[a]).round();
+                    }
+                    r2 += d * d;
+                }
+                best = best.min(r2.sqrt() / self.kind().contact(i, j));
+            }
         }
         best
     }
@@ -513,7 +692,7 @@ impl<K: ParticleKind> Simulation<K> {
     /// calendar.
     pub fn memory(&self) -> [(&'static str, usize); 4] {
         let set = &self.state.disks;
-        let state = set.disks.capacity() * std::mem::size_of::<Disk>()
+        let state = set.disks.capacity() * std::mem::size_of::<Disk<D>>()
             + set.events.capacity() * std::mem::size_of::<EventCache>()
             + (set.last_collision.capacity() + set.spins.capacity()) * 8;
         [
@@ -530,7 +709,7 @@ impl<K: ParticleKind> Simulation<K> {
     /// in a copy compiled for those instructions, chosen once per process
     /// ([`wide_loop`]); the trajectory is the same bit for bit (no fused
     /// multiply-add is enabled, and Rust never contracts float arithmetic).
-    pub fn run<O: Observer<K>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
+    pub fn run<O: Observer<K, D>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
         #[cfg(target_arch = "x86_64")]
         if wide_loop() {
             // SAFETY: `wide_loop` checked that this CPU has every feature
@@ -549,7 +728,7 @@ impl<K: ParticleKind> Simulation<K> {
     /// The CPU must have AVX, AVX2, BMI1, BMI2, LZCNT and POPCNT.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx,avx2,bmi1,bmi2,lzcnt,popcnt")]
-    unsafe fn run_x86_64_v3<O: Observer<K>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
+    unsafe fn run_x86_64_v3<O: Observer<K, D>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
         self.wide = true;
         let done = self.run_loop(stop, observer);
         self.wide = false;
@@ -557,7 +736,7 @@ impl<K: ParticleKind> Simulation<K> {
     }
 
     #[inline(always)]
-    fn run_loop<O: Observer<K>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
+    fn run_loop<O: Observer<K, D>>(&mut self, stop: Stop, observer: &mut O) -> Result<(), RunError> {
         loop {
             let c = &self.state.counters;
             let done = match stop {
@@ -602,7 +781,7 @@ impl<K: ParticleKind> Simulation<K> {
     }
 
     #[inline(always)]
-    fn sample_until<O: Observer<K>>(&mut self, t: f64, observer: &mut O) {
+    fn sample_until<O: Observer<K, D>>(&mut self, t: f64, observer: &mut O) {
         loop {
             let ts = self.state.samples_taken as f64 * self.state.sample_interval;
             if ts > t {
@@ -615,13 +794,13 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// Disk i's pending event: a pair collision, a shell exit or a wall hit.
     #[inline(always)]
-    fn handle<O: Observer<K>>(&mut self, i: usize, observer: &mut O) {
+    fn handle<O: Observer<K, D>>(&mut self, i: usize, observer: &mut O) {
         self.state.counters.events += 1;
         let e = self.state.disks.events[i];
         if e.is_pair() {
             let j = self.disk(i).partner as usize;
             if self.disk(j).count == self.disk(i).partner_count {
-                self.collide(i, j);
+                self.collide(i, j, observer);
             } else {
                 // the partner moved on: only the pair candidates changed
                 self.state.counters.stale_events += 1;
@@ -643,7 +822,7 @@ impl<K: ParticleKind> Simulation<K> {
 
     /// Disk i (at the current time) hits the wall of the event code `code`.
     #[inline(always)]
-    fn hit_wall<O: Observer<K>>(&mut self, i: usize, code: u32, observer: &mut O) {
+    fn hit_wall<O: Observer<K, D>>(&mut self, i: usize, code: u32, observer: &mut O) {
         match code {
             EV_BOTTOM => self.hit_horizontal_wall(i, Side::Bottom, observer),
             EV_TOP => self.hit_horizontal_wall(i, Side::Top, observer),
@@ -661,12 +840,24 @@ impl<K: ParticleKind> Simulation<K> {
                 let wall = if code == EV_LEFT { Wall::Left } else { Wall::Right };
                 observer.wall_hit(wall, self.state.now, before, [-before[0], before[1]]);
             }
+            EV_FRONT | EV_BACK if D::THREE => {
+                let r = self.kind().radius(i);
+                let z = if code == EV_FRONT { r } else { self.depth - r };
+                let before = [self.vx(i), self.disk(i).vy];
+                let d = self.disk_mut(i);
+                let vz = d.depth.vz();
+                d.depth.set(z, -vz);
+                d.count = d.count.wrapping_add(1);
+                self.state.counters.wall_collisions += 1;
+                let wall = if code == EV_FRONT { Wall::Front } else { Wall::Back };
+                observer.wall_hit(wall, self.state.now, before, before);
+            }
             _ => {}
         }
     }
 
     #[inline(always)]
-    fn hit_horizontal_wall<O: Observer<K>>(&mut self, i: usize, side: Side, observer: &mut O) {
+    fn hit_horizontal_wall<O: Observer<K, D>>(&mut self, i: usize, side: Side, observer: &mut O) {
         let (kind, surface) = match side {
             Side::Bottom => (self.params.bottom, 0.0),
             Side::Top => (self.params.top, self.params.height),
@@ -726,43 +917,85 @@ impl<K: ParticleKind> Simulation<K> {
         d.x += vx * dt;
         d.y += (d.vy - half_g * dt) * dt;
         d.vy -= g * dt;
+        if D::THREE {
+            let (z, vz) = (d.depth.z(), d.depth.vz());
+            d.depth.set(z + vz * dt, vz);
+        }
         d.t = now;
     }
 
-    /// x offset of disk j's image nearest to disk i (0 unless periodic).
+    /// The x, y and z offsets of particle j's image nearest to particle i
+    /// (0 along a direction that is not periodic), from their shell centres.
+    /// `PY`: whether y may be periodic (false: a planar box with walls
+    /// above and below, which looks at x alone, as before 3D).
+    /// `WRAP` false: particle i is away from every seam
+    /// ([`Simulation::near_seam`]), so no neighbour of it is across one.
     #[inline(always)]
-    fn image_offset(&self, i: usize, j: usize) -> f64 {
-        if !self.periodic {
-            return 0.0;
+    fn image_offset<const PY: bool, const WRAP: bool>(&self, i: usize, j: usize) -> [f64; 3] {
+        if !PY && !D::THREE {
+            if !self.periodic {
+                return [0.0; 3];
+            }
+            let w = self.params.width;
+            let d = self.disk(i).shell[0] as f64 - self.disk(j).shell[0] as f64;
+            let x = if d > 0.5 * w {
+                w
+            } else if d < -0.5 * w {
+                -w
+            } else {
+                0.0
+            };
+            return [x, 0.0, 0.0];
         }
-        let w = self.params.width;
-        let d = self.disk(i).shell[0] as f64 - self.disk(j).shell[0] as f64;
-        if d > 0.5 * w {
-            w
-        } else if d < -0.5 * w {
-            -w
-        } else {
-            0.0
+        if !WRAP || !self.periodic_any {
+            return [0.0; 3];
         }
+        // ±w beyond half a period, else 0: the same values as the planar
+        // case's branches, as a mask (a coin flip near the seam is no
+        // branch to mispredict)
+        let nearest = |d: f64, w: f64| if d.abs() > 0.5 * w { w.copysign(d) } else { 0.0 };
+        let (a, b) = (self.disk(i), self.disk(j));
+        let mut o = [0.0; 3];
+        if self.periodic {
+            o[0] = nearest(a.shell[0] as f64 - b.shell[0] as f64, self.params.width);
+        }
+        if self.periodic_y {
+            o[1] = nearest(a.shell[1] as f64 - b.shell[1] as f64, self.params.height);
+        }
+        if D::THREE && self.periodic_z {
+            o[2] = nearest(a.depth.shell_z() as f64 - b.depth.shell_z() as f64, self.depth);
+        }
+        o
     }
 
     /// Disks i and j collide now: the pair rule ([`crate::collision`]), the
     /// energy lost booked, both re-predicted.
     #[inline(always)]
-    fn collide(&mut self, i: usize, j: usize) {
+    fn collide<O: Observer<K, D>>(&mut self, i: usize, j: usize, observer: &mut O) {
         self.advance(i);
         self.advance(j);
-        let offset = self.image_offset(i, j);
+        let offset = self.image_offset::<true, true>(i, j);
         let (a, b) = (*self.disk(i), *self.disk(j));
         let (ma, mb) = (self.kind().mass(i), self.kind().mass(j));
         let (inv_a, inv_b) = (self.kind().inverse_mass(i), self.kind().inverse_mass(j));
-        let dx = a.x - b.x - offset;
-        let dy = a.y - b.y;
-        let inv = 1.0 / (dx * dx + dy * dy).sqrt();
-        let (nx, ny) = (dx * inv, dy * inv);
+        let dx = a.x - b.x - offset[0];
+        let dy = a.y - b.y - offset[1];
         let (vxa, vxb) = (self.vx(i), self.vx(j));
-        let vn = (vxa - vxb) * nx + (a.vy - b.vy) * ny;
-        let kinetic_before = ma * vxa * vxa + ma * a.vy * a.vy + mb * vxb * vxb + mb * b.vy * b.vy;
+        // spheres: z, its normal and velocity parts (2D: none of this)
+        let (dz, vza, vzb) = if D::THREE {
+            (a.depth.z() - b.depth.z() - offset[2], a.depth.vz(), b.depth.vz())
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let inv = if D::THREE { 1.0 / (dx * dx + dy * dy + dz * dz).sqrt() } else { 1.0 / (dx * dx + dy * dy).sqrt() };
+        let (nx, ny) = (dx * inv, dy * inv);
+        let nz = dz * inv;
+        let mut vn = (vxa - vxb) * nx + (a.vy - b.vy) * ny;
+        let mut kinetic_before = ma * vxa * vxa + ma * a.vy * a.vy + mb * vxb * vxb + mb * b.vy * b.vy;
+        if D::THREE {
+            vn += (vza - vzb) * nz;
+            kinetic_before += ma * vza * vza + mb * vzb * vzb;
+        }
         let mut restitution = self.kind().restitution(i, j, self.params.restitution);
         let now = self.state.now;
         let last = &mut self.state.disks.last_collision;
@@ -777,6 +1010,8 @@ impl<K: ParticleKind> Simulation<K> {
         }
         let contact = Contact { nx, ny, vn, reduced_mass: reduced_mass(ma, mb) };
         let (mut jx, mut jy) = normal_impulse(&contact, restitution);
+        // the normal impulse's z part, k n_z with k as `normal_impulse`'s
+        let jz = if D::THREE { -(contact.reduced_mass * (1.0 + restitution)) * vn * nz } else { 0.0 };
         // rough disks: the tangential impulse from the contact points'
         // relative velocity, and the spins it changes (folded away for
         // smooth kinds)
@@ -800,17 +1035,31 @@ impl<K: ParticleKind> Simulation<K> {
             let a = self.disk_mut(i);
             a.pxq += jxq;
             a.vy += jy * inv_a;
+            if D::THREE {
+                let (z, vz) = (a.depth.z(), a.depth.vz());
+                a.depth.set(z, vz + jz * inv_a);
+            }
             a.count = a.count.wrapping_add(1);
         }
         {
             let b = self.disk_mut(j);
             b.pxq -= jxq;
             b.vy -= jy * inv_b;
+            if D::THREE {
+                let (z, vz) = (b.depth.z(), b.depth.vz());
+                b.depth.set(z, vz - jz * inv_b);
+            }
             b.count = b.count.wrapping_add(1);
         }
+        // the virial r_ij · J_i, with J_i's x part as booked (fixed point)
+        observer.pair_collision(self.state.now, dx * (jxq as f64 * PX_UNIT) + dy * jy + dz * jz);
         let (vxa, vxb) = (self.vx(i), self.vx(j));
         let (vya, vyb) = (self.disk(i).vy, self.disk(j).vy);
-        let kinetic_after = ma * vxa * vxa + ma * vya * vya + mb * vxb * vxb + mb * vyb * vyb;
+        let mut kinetic_after = ma * vxa * vxa + ma * vya * vya + mb * vxb * vxb + mb * vyb * vyb;
+        if D::THREE {
+            let (vza, vzb) = (self.disk(i).depth.vz(), self.disk(j).depth.vz());
+            kinetic_after += ma * vza * vza + mb * vzb * vzb;
+        }
         self.state.counters.dissipated.add(0.5 * (kinetic_before - kinetic_after));
         if self.kind().roughness().is_some() {
             self.state.counters.dissipated.add(rotational_lost);
@@ -867,18 +1116,30 @@ impl<K: ParticleKind> Simulation<K> {
         let horizon = next_event - now;
         let p = &self.params;
         let g = p.gravity;
-        let (mut best_t, hit) = p.bottom.time_to_hit(Side::Bottom, 0.0, r, d.y, d.vy, g, now, horizon);
-        let mut best = if hit { EV_BOTTOM } else { EV_RECHECK };
-        let (t_top, hit) = p.top.time_to_hit(Side::Top, p.height, r, d.y, d.vy, g, now, horizon);
-        if t_top < best_t {
-            best_t = t_top;
-            best = if hit { EV_TOP } else { EV_RECHECK };
+        let (mut best_t, mut best) = (f64::INFINITY, EV_NONE);
+        if !self.periodic_y {
+            let hit;
+            (best_t, hit) = p.bottom.time_to_hit(Side::Bottom, 0.0, r, d.y, d.vy, g, now, horizon);
+            best = if hit { EV_BOTTOM } else { EV_RECHECK };
+            let (t_top, hit) = p.top.time_to_hit(Side::Top, p.height, r, d.y, d.vy, g, now, horizon);
+            if t_top < best_t {
+                best_t = t_top;
+                best = if hit { EV_TOP } else { EV_RECHECK };
+            }
         }
         if !self.periodic {
             let t = time_to_leave_linear(d.x, vx, r, p.width - r);
             if t < best_t {
                 best_t = t;
                 best = if vx > 0.0 { EV_RIGHT } else { EV_LEFT };
+            }
+        }
+        if D::THREE && !self.periodic_z {
+            let vz = d.depth.vz();
+            let t = time_to_leave_linear(d.depth.z(), vz, r, self.depth - r);
+            if t < best_t {
+                best_t = t;
+                best = if vz > 0.0 { EV_BACK } else { EV_FRONT };
             }
         }
         let e = &mut self.state.disks.events[i];
@@ -899,31 +1160,83 @@ impl<K: ParticleKind> Simulation<K> {
     /// Time until disks i and j touch, both brought to the current time
     /// (+inf when they never do).
     #[inline(always)]
-    pub(crate) fn pair_time(&self, d: &Disk, i: usize, j: usize) -> (f64, bool) {
-        let [dx, dy, dvx, dvy, sigma2] = self.relative_motion(d, i, j);
-        pair_collision_candidate(dx, dy, dvx, dvy, sigma2)
+    pub(crate) fn pair_time(&self, d: &Disk<D>, i: usize, j: usize) -> (f64, bool) {
+        let rel = if self.periodic_y || D::THREE {
+            self.relative_motion::<true, true>(d, i, j)
+        } else {
+            self.relative_motion::<false, true>(d, i, j)
+        };
+        pair_collision_candidate_in::<D>(&rel)
     }
 
     /// Disk i's (`d`) position and velocity relative to disk j's at the
-    /// current time, and their contact distance squared.
+    /// current time, and their contact distance squared: [dx, dy, dvx, dvy,
+    /// σ², dz, dvz] (dz and dvz 0 in 2D).
     #[inline(always)]
-    fn relative_motion(&self, d: &Disk, i: usize, j: usize) -> [f64; 5] {
+    fn relative_motion<const PY: bool, const WRAP: bool>(&self, d: &Disk<D>, i: usize, j: usize) -> [f64; 7] {
         let now = self.state.now;
         let (g, half_g) = (self.params.gravity, self.half_g);
         let o = self.disk(j);
         let dt = now - o.t;
         let ovx = self.vx(j);
-        let dx = d.x - (o.x + ovx * dt) - self.image_offset(i, j);
-        let dy = d.y - (o.y + (o.vy - half_g * dt) * dt);
+        let offset = self.image_offset::<PY, WRAP>(i, j);
+        let dx = d.x - (o.x + ovx * dt) - offset[0];
+        let mut dy = d.y - (o.y + (o.vy - half_g * dt) * dt);
+        if PY {
+            dy -= offset[1];
+        }
         let dvx = self.vx(i) - ovx;
         let dvy = d.vy - (o.vy - g * dt);
         let contact = self.kind().contact(i, j);
-        [dx, dy, dvx, dvy, contact * contact]
+        let (dz, dvz) = if D::THREE {
+            (d.depth.z() - (o.depth.z() + o.depth.vz() * dt) - offset[2], d.depth.vz() - o.depth.vz())
+        } else {
+            (0.0, 0.0)
+        };
+        [dx, dy, dvx, dvy, contact * contact, dz, dvz]
     }
 
     /// The earliest pair collision of disk i with all its neighbours.
     #[inline(always)]
     pub(crate) fn predict_pairs(&mut self, i: usize) {
+        if !D::THREE {
+            // the planar box and channel as before 3D, a periodic y with
+            // its images always (two copies of the loop in 2D, not three)
+            if self.periodic_y {
+                self.predict_pairs_in::<true, true>(i);
+            } else {
+                self.predict_pairs_in::<false, true>(i);
+            }
+        } else if self.near_seam(i) {
+            self.predict_pairs_in::<true, true>(i);
+        } else {
+            self.predict_pairs_in::<true, false>(i);
+        }
+    }
+
+    /// Whether particle i's shell centre is within reach of a periodic
+    /// seam: closer than 2s + the largest contact distance + the shell's
+    /// lead to a face of a periodic direction. Only then can a neighbour's
+    /// shell centre be stored across the seam (centres are kept within the
+    /// lead of their particle, which is wrapped into the box at each
+    /// rebuild), so only then are image offsets looked for.
+    #[inline(always)]
+    fn near_seam(&self, i: usize) -> bool {
+        if !self.periodic_any {
+            return false;
+        }
+        let margin = (2.0 + crate::shells::SHELL_LEAD) * self.params.shell + self.kind().max_diameter();
+        let d = self.disk(i);
+        let near = |c: f64, length: f64| c < margin || c > length - margin;
+        (self.periodic && near(d.shell[0] as f64, self.params.width))
+            || (self.periodic_y && near(d.shell[1] as f64, self.params.height))
+            || (D::THREE && self.periodic_z && near(d.depth.shell_z() as f64, self.depth))
+    }
+
+    /// [`Simulation::predict_pairs`]: y periodic or 3D (`PY`), and images
+    /// looked for (`WRAP`, always in the planar case).
+    #[inline(always)]
+    fn predict_pairs_in<const PY: bool, const WRAP: bool>(&mut self, i: usize) {
         let d = *self.disk(i);
         let mut best_t = f64::INFINITY;
         let mut best = EV_NONE;
@@ -940,15 +1253,18 @@ impl<K: ParticleKind> Simulation<K> {
                 // `pair_time`'s relative motion, lane by lane
                 let mut rel = PairLanes::default();
                 for (k, &j) in js.iter().enumerate() {
-                    [rel.dx[k], rel.dy[k], rel.dvx[k], rel.dvy[k], rel.sigma2[k]] =
-                        self.relative_motion(&d, i, j as usize);
+                    let m = self.relative_motion::<PY, WRAP>(&d, i, j as usize);
+                    [rel.dx[k], rel.dy[k], rel.dvx[k], rel.dvy[k], rel.sigma2[k]] = [m[0], m[1], m[2], m[3], m[4]];
+                    if D::THREE {
+                        [rel.dz[k], rel.dvz[k]] = [m[5], m[6]];
+                    }
                 }
                 let (t, hit) = if self.wide {
                     // SAFETY: `wide` is set only while the x86-64-v3 loop
                     // runs, on a CPU with AVX
-                    unsafe { rel.candidates_avx() }
+                    unsafe { rel.candidates_avx::<D>() }
                 } else {
-                    rel.candidates()
+                    rel.candidates::<D>()
                 };
                 for k in 0..LANES {
                     let earlier = hit[k] & (t[k] < best_t);
@@ -978,16 +1294,24 @@ struct PairLanes {
     dvx: [f64; LANES],
     dvy: [f64; LANES],
     sigma2: [f64; LANES],
+    /// Spheres only (not read in 2D).
+    dz: [f64; LANES],
+    dvz: [f64; LANES],
 }
 
 impl PairLanes {
     /// Each pair's (time, hit), one by one.
     #[inline(always)]
-    fn candidates(&self) -> ([f64; LANES], [bool; LANES]) {
+    fn candidates<D: Dim>(&self) -> ([f64; LANES], [bool; LANES]) {
         let mut t = [0.0; LANES];
         let mut hit = [false; LANES];
         for k in 0..LANES {
-            (t[k], hit[k]) = pair_collision_candidate(self.dx[k], self.dy[k], self.dvx[k], self.dvy[k], self.sigma2[k]);
+            (t[k], hit[k]) = if D::THREE {
+                let rel = [self.dx[k], self.dy[k], self.dvx[k], self.dvy[k], self.sigma2[k], self.dz[k], self.dvz[k]];
+                pair_collision_candidate_in::<D>(&rel)
+            } else {
+                pair_collision_candidate(self.dx[k], self.dy[k], self.dvx[k], self.dvy[k], self.sigma2[k])
+            };
         }
         (t, hit)
     }
@@ -1004,16 +1328,28 @@ impl PairLanes {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx")]
     #[inline]
-    unsafe fn candidates_avx(&self) -> ([f64; LANES], [bool; LANES]) {
+    unsafe fn candidates_avx<D: Dim>(&self) -> ([f64; LANES], [bool; LANES]) {
         use core::arch::x86_64::*;
         // SAFETY: each array is four f64
         let load = |a: &[f64; LANES]| unsafe { _mm256_loadu_pd(a.as_ptr()) };
         let (dx, dy, dvx, dvy) = (load(&self.dx), load(&self.dy), load(&self.dvx), load(&self.dvy));
         let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
         let zero = _mm256_setzero_pd();
-        let b = add(mul(dx, dvx), mul(dy, dvy));
-        let c = sub(add(mul(dx, dx), mul(dy, dy)), load(&self.sigma2));
-        let v2 = add(mul(dvx, dvx), mul(dvy, dvy));
+        let (b, c, v2) = if D::THREE {
+            // the scalar 3D root's order: (x + y) + z
+            let (dz, dvz) = (load(&self.dz), load(&self.dvz));
+            (
+                add(add(mul(dx, dvx), mul(dy, dvy)), mul(dz, dvz)),
+                sub(add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz)), load(&self.sigma2)),
+                add(add(mul(dvx, dvx), mul(dvy, dvy)), mul(dvz, dvz)),
+            )
+        } else {
+            (
+                add(mul(dx, dvx), mul(dy, dvy)),
+                sub(add(mul(dx, dx), mul(dy, dy)), load(&self.sigma2)),
+                add(mul(dvx, dvx), mul(dvy, dvy)),
+            )
+        };
         let disc = sub(mul(b, b), mul(v2, c));
         let root = add(_mm256_xor_pd(b, _mm256_set1_pd(-0.0)), _mm256_sqrt_pd(_mm256_max_pd(disc, zero)));
         let t = _mm256_max_pd(_mm256_div_pd(c, root), zero);
@@ -1026,8 +1362,8 @@ impl PairLanes {
     }
 
     #[cfg(not(target_arch = "x86_64"))]
-    unsafe fn candidates_avx(&self) -> ([f64; LANES], [bool; LANES]) {
-        self.candidates()
+    unsafe fn candidates_avx<D: Dim>(&self) -> ([f64; LANES], [bool; LANES]) {
+        self.candidates::<D>()
     }
 }
 
@@ -1125,9 +1461,9 @@ mod tests {
                 lanes.dvx[1] = 0.0;
                 lanes.dvy[1] = 0.0;
             }
-            let (t, hit) = lanes.candidates();
+            let (t, hit) = lanes.candidates::<Two>();
             // SAFETY: the CPU has AVX
-            let (t_avx, hit_avx) = unsafe { lanes.candidates_avx() };
+            let (t_avx, hit_avx) = unsafe { lanes.candidates_avx::<Two>() };
             assert_eq!(hit, hit_avx, "round {round}");
             for k in 0..LANES {
                 let same = t[k].to_bits() == t_avx[k].to_bits() || (t[k] == 0.0 && t_avx[k] == 0.0);

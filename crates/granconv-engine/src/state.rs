@@ -3,6 +3,7 @@
 //! derived indexes rebuilt from it ([`crate::Simulation::from_state`]); they
 //! hold nothing the trajectory depends on.
 
+use crate::dim::{Dim, Two};
 use crate::disk::{Disk, EventCache};
 use crate::kind::{Monodisperse, ParticleKind};
 use crate::ledger::Counters;
@@ -14,8 +15,8 @@ use serde::{Deserialize, Serialize};
 /// renumbering cannot forget it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "K: ParticleKind")]
-pub struct DiskSet<K = Monodisperse> {
-    pub(crate) disks: Vec<Disk>,
+pub struct DiskSet<K = Monodisperse, D: Dim = Two> {
+    pub(crate) disks: Vec<Disk<D>>,
     /// Each disk's candidate events.
     pub(crate) events: Vec<EventCache>,
     /// Time of each disk's last pair collision (TC model only; else empty).
@@ -26,7 +27,7 @@ pub struct DiskSet<K = Monodisperse> {
     pub(crate) kind: K,
 }
 
-impl<K: ParticleKind> DiskSet<K> {
+impl<K: ParticleKind, D: Dim> DiskSet<K, D> {
     pub fn len(&self) -> usize {
         self.disks.len()
     }
@@ -124,8 +125,8 @@ mod tests {
 /// The [`crate::Simulation`] owns one and derives its indexes from it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "K: ParticleKind")]
-pub struct EngineState<K = Monodisperse> {
-    pub(crate) disks: DiskSet<K>,
+pub struct EngineState<K = Monodisperse, D: Dim = Two> {
+    pub(crate) disks: DiskSet<K, D>,
     pub(crate) rng: Xoshiro256PlusPlus,
     /// The time of the last event.
     pub(crate) now: f64,
@@ -139,8 +140,8 @@ pub struct EngineState<K = Monodisperse> {
     pub(crate) species_pairs: Vec<u64>,
 }
 
-impl<K: ParticleKind> EngineState<K> {
-    pub fn disks(&self) -> &DiskSet<K> {
+impl<K: ParticleKind, D: Dim> EngineState<K, D> {
+    pub fn disks(&self) -> &DiskSet<K, D> {
         &self.disks
     }
     pub fn time(&self) -> f64 {

@@ -20,6 +20,8 @@ fn params() -> Params {
         shell: 0.6,
         seed: 9,
         tc: 0.0,
+        depth: None,
+        periodic_y: false,
     }
 }
 

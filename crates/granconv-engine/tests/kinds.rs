@@ -22,6 +22,8 @@ fn params(sides: SideWalls, bottom: HorizontalWall, restitution: f64) -> Params 
         shell: 0.6,
         seed: 4,
         tc: 0.0,
+        depth: None,
+        periodic_y: false,
     }
 }
 

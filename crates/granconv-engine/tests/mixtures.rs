@@ -25,6 +25,8 @@ fn params(sides: SideWalls, bottom: HorizontalWall, restitution: f64, gravity: f
         shell: 0.6,
         seed: 9,
         tc: 0.0,
+        depth: None,
+        periodic_y: false,
     }
 }
 

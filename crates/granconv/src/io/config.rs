@@ -540,6 +540,8 @@ impl Config {
             shell: self.engine.shell,
             seed: self.run.seed,
             tc: self.collisions.tc,
+            depth: None,
+            periodic_y: false,
         };
         Resolved { params, q, qn }
     }

@@ -29,6 +29,8 @@ fn params(n: usize, width: f64, height: f64, gravity: f64, restitution: f64, pla
         shell: 0.6,
         seed: 1,
         tc: 0.0,
+        depth: None,
+        periodic_y: false,
     }
 }
 
