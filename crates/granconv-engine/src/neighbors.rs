@@ -172,6 +172,19 @@ impl ShellGrid {
         cz * self.nx * self.ny + self.cell_at(x, y)
     }
 
+    /// Whether the 3 × 3 × 3 block around `cell` is away from every
+    /// periodic seam: along each periodic direction the cell is at least
+    /// two from either end, so no cell of the block is a first or last one
+    /// (whose disks' centres, kept next to their disks, may lie across the
+    /// seam by up to a shell's lead, less than a cell).
+    #[inline(always)]
+    pub fn interior(&self, cell: usize) -> bool {
+        let (nx, ny) = (self.nx, self.ny);
+        let (cx, cy, cz) = (cell % nx, (cell / nx) % ny, cell / (nx * ny));
+        let inside = |c: usize, n: usize, periodic: bool| !periodic || (c >= 2 && c + 3 <= n);
+        inside(cx, nx, self.periodic_x) && inside(cy, ny, self.periodic_y) && inside(cz, self.nz, self.periodic_z)
+    }
+
     /// Number of layers along z (1 in 2D).
     pub fn layers(&self) -> usize {
         self.nz

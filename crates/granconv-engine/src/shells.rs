@@ -270,19 +270,31 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     /// cell `cell`), in the grid's scan order: written to the start of
     /// `out` (lengthened when the grid has grown), their number returned.
     fn find_neighbors(&self, i: usize, cell: usize, c: [f64; 2], out: &mut Vec<u32>) -> usize {
-        if self.periodic_y {
-            self.find_neighbors_in::<true>(i, cell, c, out)
-        } else {
-            self.find_neighbors_in::<false>(i, cell, c, out)
+        // spheres whose block of cells is away from every periodic seam
+        // (`ShellGrid::interior`) need no image: no candidate's centre is
+        // stored across one
+        let wrap = !D::THREE || !self.grid.interior(cell);
+        match (self.periodic_y, wrap) {
+            (true, true) => self.find_neighbors_in::<true, true>(i, cell, c, out),
+            (false, true) => self.find_neighbors_in::<false, true>(i, cell, c, out),
+            (true, false) => self.find_neighbors_in::<true, false>(i, cell, c, out),
+            (false, false) => self.find_neighbors_in::<false, false>(i, cell, c, out),
         }
     }
 
-    /// [`Simulation::find_neighbors`], y periodic (`PY`) or not.
+    /// [`Simulation::find_neighbors`], y periodic (`PY`) or not, images
+    /// looked for (`WRAP`) or not.
     #[inline(always)]
-    fn find_neighbors_in<const PY: bool>(&self, i: usize, cell: usize, c: [f64; 2], out: &mut Vec<u32>) -> usize {
+    fn find_neighbors_in<const PY: bool, const WRAP: bool>(
+        &self,
+        i: usize,
+        cell: usize,
+        c: [f64; 2],
+        out: &mut Vec<u32>,
+    ) -> usize {
         let reach = 2.0 * self.params.shell;
         let (w, h, depth) = (self.params.width, self.params.height, self.depth);
-        let (periodic, periodic_z) = (self.periodic, self.periodic_z);
+        let (periodic, periodic_z) = (WRAP && self.periodic, WRAP && self.periodic_z);
         let cz = self.disk(i).depth.shell_z() as f64;
         let kind = &self.state.disks.kind;
         // the candidates first, into `out` itself; then, branch-free, every
@@ -310,7 +322,7 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             // their contact distance
             let ex = (dx - reach).max(0.0);
             let mut dy = (c[1] - m[1] as f64).abs();
-            if PY {
+            if PY && WRAP {
                 dy = wrap(dy, h);
                 dy = dy.min(h - dy);
             }

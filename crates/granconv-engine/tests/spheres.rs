@@ -113,7 +113,7 @@ fn elastic_spheres_keep_energy_momentum_and_never_overlap() {
 }
 
 #[test]
-#[ignore = "10^7 collisions: about a minute in release"]
+#[ignore = "10^7 collisions: about 15 s in release"]
 fn elastic_spheres_keep_energy_over_ten_million_collisions() {
     let mut s = spheres(cube(4000, 0.3, 1.0, 5));
     s.run(Stop::PairCollisions(10_000_000), &mut ()).unwrap();
