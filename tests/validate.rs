@@ -27,6 +27,8 @@ fn quick_validation_passes_and_writes_its_table_and_figures() {
         "haff-cooling",
         "channel-momentum",
         "thermal-wall",
+        "spheres-equilibrium",
+        "spheres-haff",
     ] {
         assert!(md.contains(check), "{check} missing from the table");
         assert!(out.join(format!("{check}.png")).exists() && out.join(format!("{check}.svg")).exists());

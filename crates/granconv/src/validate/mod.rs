@@ -11,6 +11,7 @@ mod hydro;
 pub mod kinetic;
 mod mixtures;
 mod plate;
+pub mod spheres;
 pub mod theory;
 
 use crate::plot::Series;
@@ -122,6 +123,8 @@ pub fn all_checks() -> Vec<NamedCheck> {
         ("mixture-collisions", mixtures::mixture_collisions),
         ("mixture-cooling", mixtures::mixture_cooling),
         ("mixture-hydrostatics", mixtures::mixture_hydrostatics),
+        ("spheres-equilibrium", spheres::equilibrium),
+        ("spheres-haff", spheres::haff),
     ]
 }
 
