@@ -1397,6 +1397,7 @@ pub fn wide_loop() -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dim::Three;
     use crate::kind::{Grain, Mixture, Roughness};
     use crate::plate::{Plate, Waveform};
 
@@ -1405,13 +1406,19 @@ mod tests {
     }
 
     /// Everything a trajectory leaves behind, as bits.
-    fn bits<K: ParticleKind>(s: &Simulation<K>) -> Vec<u64> {
+    fn bits<K: ParticleKind, D: Dim>(s: &Simulation<K, D>) -> Vec<u64> {
         let mut b = vec![s.time().to_bits(), s.counters().events, s.counters().pair_collisions];
         b.push(s.counters().dissipated.value().to_bits());
         b.push(s.counters().injected_bottom.value().to_bits());
         b.extend(s.ground_state().disks.spins.iter().map(|w| w.to_bits()));
         for d in s.disk_states() {
             b.extend([d.x, d.y, d.vx, d.vy].map(f64::to_bits));
+        }
+        if D::THREE {
+            let mut depth: Vec<(u32, (f64, f64))> =
+                (0..s.n()).map(|i| (s.disk_id(i), s.depth_at(i, s.time()))).collect();
+            depth.sort_unstable_by_key(|d| d.0);
+            b.extend(depth.iter().flat_map(|(_, (z, vz))| [z.to_bits(), vz.to_bits()]));
         }
         b
     }
@@ -1447,6 +1454,12 @@ mod tests {
                 lanes.dvx[k] = pick(r / 16);
                 lanes.dvy[k] = pick(r / 64);
                 lanes.sigma2[k] = [1.0, 0.81, 2.25][k % 3];
+                // (read by the 3D roots only; 0 in a third of the rounds,
+                // spheres in the plane)
+                if round % 3 != 0 {
+                    lanes.dz[k] = pick(r / 128);
+                    lanes.dvz[k] = pick(r / 256);
+                }
             }
             if round % 7 == 0 {
                 // grazing: relative velocity along the normal to the offset
@@ -1460,19 +1473,24 @@ mod tests {
                 lanes.dy[1] = 0.0;
                 lanes.dvx[1] = 0.0;
                 lanes.dvy[1] = 0.0;
+                lanes.dz[..2].fill(0.0);
+                lanes.dvz[..2].fill(0.0);
             }
-            let (t, hit) = lanes.candidates::<Two>();
-            // SAFETY: the CPU has AVX
-            let (t_avx, hit_avx) = unsafe { lanes.candidates_avx::<Two>() };
-            assert_eq!(hit, hit_avx, "round {round}");
-            for k in 0..LANES {
-                let same = t[k].to_bits() == t_avx[k].to_bits() || (t[k] == 0.0 && t_avx[k] == 0.0);
-                assert!(same, "round {round} lane {k}: {} against {}", t[k], t_avx[k]);
-                checked[hit[k] as usize] += 1;
+            // disks, then spheres
+            for (three, (t, hit)) in [(false, lanes.candidates::<Two>()), (true, lanes.candidates::<Three>())] {
+                // SAFETY: the CPU has AVX
+                let (t_avx, hit_avx) =
+                    unsafe { if three { lanes.candidates_avx::<Three>() } else { lanes.candidates_avx::<Two>() } };
+                assert_eq!(hit, hit_avx, "round {round}, 3D {three}");
+                for k in 0..LANES {
+                    let same = t[k].to_bits() == t_avx[k].to_bits() || (t[k] == 0.0 && t_avx[k] == 0.0);
+                    assert!(same, "round {round} lane {k}, 3D {three}: {} against {}", t[k], t_avx[k]);
+                    checked[hit[k] as usize] += 1;
+                }
             }
         }
         // both kinds of pair were met often
-        assert!(checked[0] > 100_000 && checked[1] > 100_000, "{checked:?}");
+        assert!(checked[0] > 200_000 && checked[1] > 200_000, "{checked:?}");
     }
 
     /// The x86-64-v3 copy of the event loop and the baseline one give the
@@ -1480,8 +1498,12 @@ mod tests {
     /// fingerprint tests compare whole runs, `GRANCONV_PORTABLE_LOOP` set or
     /// not).
     fn both_loops_agree<K: ParticleKind + Clone>(p: Params, kind: K) {
-        let mut a = Simulation::with_kind(p.clone(), kind.clone()).unwrap();
-        let mut b = Simulation::with_kind(p, kind).unwrap();
+        both_loops_agree_in::<K, Two>(p, kind);
+    }
+
+    fn both_loops_agree_in<K: ParticleKind + Clone, D: Dim>(p: Params, kind: K) {
+        let mut a = Simulation::<K, D>::build(p.clone(), kind.clone()).unwrap();
+        let mut b = Simulation::<K, D>::build(p, kind).unwrap();
         let stop = Stop::PairCollisions(150_000);
         a.run_loop(stop, &mut ()).unwrap();
         // the CPU's features, not `wide_loop`: GRANCONV_PORTABLE_LOOP in the
@@ -1498,6 +1520,33 @@ mod tests {
         b.run_loop(stop, &mut ()).unwrap();
         assert!(a.counters().pair_collisions >= 150_000);
         assert_eq!(bits(&a), bits(&b));
+    }
+
+    /// Spheres: a periodic cube (four pairs of 3D roots at once in AVX,
+    /// images) and a quasi-2D box under gravity with depth walls.
+    #[test]
+    fn both_event_loops_give_spheres_bit_for_bit() {
+        use crate::dim::DepthBox;
+        let side = (1500.0 * std::f64::consts::PI / (6.0 * 0.3f64)).cbrt();
+        let cube = Params {
+            n: 1500,
+            width: side,
+            height: side,
+            gravity: 0.0,
+            restitution: 0.95,
+            bottom: HorizontalWall::Elastic,
+            top: HorizontalWall::Elastic,
+            shell: 0.15,
+            depth: Some(DepthBox { length: side, walls: SideWalls::Periodic }),
+            periodic_y: true,
+            ..params(1500, SideWalls::Periodic, HorizontalWall::Elastic)
+        };
+        both_loops_agree_in::<Monodisperse, Three>(cube, Monodisperse);
+        let slab = Params {
+            depth: Some(DepthBox { length: 4.0, walls: SideWalls::Elastic }),
+            ..params(600, SideWalls::Periodic, HorizontalWall::Thermal)
+        };
+        both_loops_agree_in::<Monodisperse, Three>(slab, Monodisperse);
     }
 
     #[test]

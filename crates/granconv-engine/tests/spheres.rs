@@ -601,3 +601,36 @@ fn the_all_pairs_audit_finds_the_nearest_image() {
     let s = Simulation::from_disk_states(p, Monodisperse, &states).unwrap();
     assert!((s.min_distance_all_pairs() - 1.25).abs() < 1e-12, "{}", s.min_distance_all_pairs());
 }
+
+/// FNV-1a of 64-bit words.
+fn fnv(words: impl IntoIterator<Item = u64>) -> u64 {
+    words.into_iter().fold(0xcbf2_9ce4_8422_2325, |h, w| {
+        w.to_le_bytes().iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+    })
+}
+
+/// The fingerprint of a 3D trajectory, as the repository keeps for 2D
+/// runs (tests/fingerprints): an inelastic cube of 1000 spheres (α = 0.95)
+/// after 10^5 collisions, every bit of its time, counters and states. A change
+/// that alters 3D trajectories must update this value on purpose, in its
+/// commit, and say so.
+#[test]
+fn a_cube_of_inelastic_spheres_keeps_its_fingerprint() {
+    let mut s = spheres(cube(1000, 0.3, 0.95, 21));
+    s.run(Stop::PairCollisions(100_000), &mut ()).unwrap();
+    let t = s.time();
+    let mut states: Vec<(u32, [f64; 6])> = (0..s.n())
+        .map(|i| {
+            let a = s.state_at(i, t);
+            let (z, vz) = s.depth_at(i, t);
+            (s.disk_id(i), [a.x, a.y, z, a.vx, a.vy, vz])
+        })
+        .collect();
+    states.sort_unstable_by_key(|s| s.0);
+    let c = s.counters();
+    let words = [t.to_bits(), c.events, c.pair_collisions, c.shell_rebuilds, c.dissipated.value().to_bits()]
+        .into_iter()
+        .chain(states.iter().flat_map(|(_, v)| v.map(f64::to_bits)));
+    let print = fnv(words);
+    assert_eq!(print, 0x5d21_b78d_5b92_7abc, "3D fingerprint {print:#018x}");
+}
