@@ -107,25 +107,7 @@ fn time_one<K: granconv::engine::ParticleKind, D: granconv::engine::Dim>(
 
 /// The periodic cube of elastic unit spheres `bench --dimensions 3` times.
 fn sphere_cube(n: usize, phi: f64, shell: f64) -> granconv::engine::Params {
-    use granconv::engine::boundary::{HorizontalWall, SideWalls};
-    let side = (n as f64 * std::f64::consts::PI / (6.0 * phi)).cbrt();
-    granconv::engine::Params {
-        n,
-        width: side,
-        height: side,
-        gravity: 0.0,
-        restitution: 1.0,
-        bottom: HorizontalWall::Elastic,
-        top: HorizontalWall::Elastic,
-        sides: SideWalls::Periodic,
-        wall_temperature: 1.0,
-        pair_collisions: true,
-        shell,
-        seed: 1,
-        tc: 0.0,
-        depth: Some(granconv::engine::DepthBox { length: side, walls: SideWalls::Periodic }),
-        periodic_y: true,
-    }
+    granconv::engine::Params { shell, ..granconv::engine::Params::periodic_cube(n, phi) }
 }
 
 /// The arguments that only make sense with --dimensions 3, checked.

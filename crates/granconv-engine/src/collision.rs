@@ -37,8 +37,15 @@ pub fn reduced_mass(m1: f64, m2: f64) -> f64 {
 /// Momentum given to disk 1 (disk 2 gets the opposite).
 #[inline(always)]
 pub fn normal_impulse(c: &Contact, restitution: f64) -> (f64, f64) {
-    let k = -(c.reduced_mass * (1.0 + restitution)) * c.vn;
+    let k = normal_impulse_size(c, restitution);
     (k * c.nx, k * c.ny)
+}
+
+/// The normal impulse's size along n, k = −μ (1 + r) v_n (its components
+/// are k n; a sphere's z component is k n_z).
+#[inline(always)]
+pub fn normal_impulse_size(c: &Contact, restitution: f64) -> f64 {
+    -(c.reduced_mass * (1.0 + restitution)) * c.vn
 }
 
 /// The tangential impulse of rough disks (docs/MODEL.md, "Rough disks"):

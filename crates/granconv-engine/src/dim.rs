@@ -18,7 +18,8 @@ pub trait DepthData:
     fn z(&self) -> f64;
     fn vz(&self) -> f64;
     fn shell_z(&self) -> f32;
-    fn set(&mut self, z: f64, vz: f64);
+    fn set_z(&mut self, z: f64);
+    fn set_vz(&mut self, vz: f64);
     fn set_shell_z(&mut self, z: f32);
 }
 
@@ -73,7 +74,9 @@ impl DepthData for NoDepth {
         0.0
     }
     #[inline(always)]
-    fn set(&mut self, _: f64, _: f64) {}
+    fn set_z(&mut self, _: f64) {}
+    #[inline(always)]
+    fn set_vz(&mut self, _: f64) {}
     #[inline(always)]
     fn set_shell_z(&mut self, _: f32) {}
 }
@@ -101,8 +104,11 @@ impl DepthData for Depth {
         self.shell_z
     }
     #[inline(always)]
-    fn set(&mut self, z: f64, vz: f64) {
+    fn set_z(&mut self, z: f64) {
         self.z = z;
+    }
+    #[inline(always)]
+    fn set_vz(&mut self, vz: f64) {
         self.vz = vz;
     }
     #[inline(always)]

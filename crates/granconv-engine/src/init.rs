@@ -164,7 +164,8 @@ fn initial_spheres<K: ParticleKind, D: Dim, R: rand::Rng>(
             let vy: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
             let vz: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
             let mut d: Disk<D> = Disk { x, y, vy, t: 0.0, pxq: px_to_fixed(kind.mass(k) * vx), ..Default::default() };
-            d.depth.set(z, vz);
+            d.depth.set_z(z);
+            d.depth.set_vz(vz);
             d
         })
         .collect();
@@ -173,8 +174,8 @@ fn initial_spheres<K: ParticleKind, D: Dim, R: rand::Rng>(
     let total_mass: f64 = (0..p.n).map(|k| kind.mass(k)).sum();
     let pz: f64 = disks.iter().enumerate().map(|(k, d)| kind.mass(k) * d.depth.vz()).sum();
     for d in disks.iter_mut() {
-        let (z, vz) = (d.depth.z(), d.depth.vz());
-        d.depth.set(z, vz - pz / total_mass);
+        let vz = d.depth.vz();
+        d.depth.set_vz(vz - pz / total_mass);
     }
     for (k, d) in disks.iter_mut().enumerate() {
         d.id = k as u32;

@@ -145,9 +145,9 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
                 wrap_once(&mut d.y, h);
             }
             if D::THREE && pz {
-                let (mut z, vz) = (d.depth.z(), d.depth.vz());
+                let mut z = d.depth.z();
                 wrap_once(&mut z, depth);
-                d.depth.set(z, vz);
+                d.depth.set_z(z);
             }
         }
         let old_cell = self.cell_of(i);

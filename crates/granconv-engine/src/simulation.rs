@@ -21,7 +21,7 @@
 
 use crate::boundary::{HorizontalWall, Side, SideWalls, Wall};
 use crate::calendar::Calendar;
-use crate::collision::{Contact, normal_impulse, reduced_mass, tangential_impulse};
+use crate::collision::{Contact, normal_impulse, normal_impulse_size, reduced_mass, tangential_impulse};
 use crate::dim::{DepthBox, DepthData, Dim, Two};
 use crate::disk::{
     Disk, DiskState, EV_BACK, EV_BOTTOM, EV_FRONT, EV_LEFT, EV_NONE, EV_RECHECK, EV_RIGHT, EV_TOP, EventCache,
@@ -123,6 +123,31 @@ impl Params {
         Ok(())
     }
 
+    /// N elastic unit spheres in a fully periodic cube at `volume_fraction`
+    /// (no walls, no gravity, T = 1, shells of half-side 0.15σ, the 3D
+    /// bench's; seed 1): the system of the 3D checks and of `granconv bench
+    /// --dimensions 3`. Set other fields on the result for other cases.
+    pub fn periodic_cube(n: usize, volume_fraction: f64) -> Params {
+        let side = (n as f64 * std::f64::consts::PI / (6.0 * volume_fraction)).cbrt();
+        Params {
+            n,
+            width: side,
+            height: side,
+            gravity: 0.0,
+            restitution: 1.0,
+            bottom: HorizontalWall::Elastic,
+            top: HorizontalWall::Elastic,
+            sides: SideWalls::Periodic,
+            wall_temperature: 1.0,
+            pair_collisions: true,
+            shell: 0.15,
+            seed: 1,
+            tc: 0.0,
+            depth: Some(DepthBox { length: side, walls: SideWalls::Periodic }),
+            periodic_y: true,
+        }
+    }
+
     /// The box's volume (its area in 2D).
     pub fn volume(&self) -> f64 {
         self.width * self.height * self.depth.map_or(1.0, |d| d.length)
@@ -146,11 +171,6 @@ pub enum Stop {
 pub enum RunError {
     #[error("no event is left to happen at t = {0}: every disk is at rest with nothing to hit")]
     NoEvents(f64),
-}
-
-/// Why a system cannot be built: its geometry or its particles.
-pub(crate) fn geometry_error(message: String) -> InitError {
-    InitError::BadGeometry(message)
 }
 
 /// Disks from which the calendar prefetches what the next events read
@@ -234,7 +254,7 @@ impl<K: ParticleKind> Simulation<K> {
     /// generator is seeded from `params.seed`.
     pub fn from_disk_states(params: Params, kind: K, states: &[DiskState]) -> Result<Self, InitError> {
         kind.check(params.n).map_err(InitError::BadKind)?;
-        params.check_geometry::<Two>(Self::cell_side(&params, &kind)).map_err(geometry_error)?;
+        params.check_geometry::<Two>(Self::cell_side(&params, &kind)).map_err(InitError::BadGeometry)?;
         let disks = init::given_disks(&params, &kind, states)?;
         let rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
         Ok(Simulation::start(params, disks, kind, rng))
@@ -250,7 +270,7 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     /// has what this dimension lacks (rough spheres: not yet).
     pub fn build(params: Params, kind: K) -> Result<Self, InitError> {
         kind.check(params.n).map_err(InitError::BadKind)?;
-        params.check_geometry::<D>(Self::cell_side(&params, &kind)).map_err(geometry_error)?;
+        params.check_geometry::<D>(Self::cell_side(&params, &kind)).map_err(InitError::BadGeometry)?;
         if D::THREE && kind.roughness().is_some() {
             return Err(InitError::BadKind("rough spheres are not available in 3D yet: smooth ones only".into()));
         }
@@ -846,7 +866,8 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
                 let before = [self.vx(i), self.disk(i).vy];
                 let d = self.disk_mut(i);
                 let vz = d.depth.vz();
-                d.depth.set(z, -vz);
+                d.depth.set_z(z);
+                d.depth.set_vz(-vz);
                 d.count = d.count.wrapping_add(1);
                 self.state.counters.wall_collisions += 1;
                 let wall = if code == EV_FRONT { Wall::Front } else { Wall::Back };
@@ -918,8 +939,8 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         d.y += (d.vy - half_g * dt) * dt;
         d.vy -= g * dt;
         if D::THREE {
-            let (z, vz) = (d.depth.z(), d.depth.vz());
-            d.depth.set(z + vz * dt, vz);
+            let z = d.depth.z() + d.depth.vz() * dt;
+            d.depth.set_z(z);
         }
         d.t = now;
     }
@@ -1010,8 +1031,8 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         }
         let contact = Contact { nx, ny, vn, reduced_mass: reduced_mass(ma, mb) };
         let (mut jx, mut jy) = normal_impulse(&contact, restitution);
-        // the normal impulse's z part, k n_z with k as `normal_impulse`'s
-        let jz = if D::THREE { -(contact.reduced_mass * (1.0 + restitution)) * vn * nz } else { 0.0 };
+        // a sphere's normal impulse along z, k n_z
+        let jz = if D::THREE { normal_impulse_size(&contact, restitution) * nz } else { 0.0 };
         // rough disks: the tangential impulse from the contact points'
         // relative velocity, and the spins it changes (folded away for
         // smooth kinds)
@@ -1036,8 +1057,8 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             a.pxq += jxq;
             a.vy += jy * inv_a;
             if D::THREE {
-                let (z, vz) = (a.depth.z(), a.depth.vz());
-                a.depth.set(z, vz + jz * inv_a);
+                let vz = a.depth.vz();
+                a.depth.set_vz(vz + jz * inv_a);
             }
             a.count = a.count.wrapping_add(1);
         }
@@ -1046,8 +1067,8 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             b.pxq -= jxq;
             b.vy -= jy * inv_b;
             if D::THREE {
-                let (z, vz) = (b.depth.z(), b.depth.vz());
-                b.depth.set(z, vz - jz * inv_b);
+                let vz = b.depth.vz();
+                b.depth.set_vz(vz - jz * inv_b);
             }
             b.count = b.count.wrapping_add(1);
         }

@@ -13,25 +13,8 @@ use std::f64::consts::PI;
 
 /// N elastic unit spheres in a periodic cube at volume fraction `phi`.
 fn cube(n: usize, phi: f64, restitution: f64, seed: u64) -> Params {
-    let side = (n as f64 * PI / (6.0 * phi)).cbrt();
-    Params {
-        n,
-        width: side,
-        height: side,
-        gravity: 0.0,
-        restitution,
-        bottom: HorizontalWall::Elastic,
-        top: HorizontalWall::Elastic,
-        sides: SideWalls::Periodic,
-        wall_temperature: 1.0,
-        pair_collisions: true,
-        // the 3D bench's shell (the box below keeps 2D's 0.6)
-        shell: 0.15,
-        seed,
-        tc: 0.0,
-        depth: Some(DepthBox { length: side, walls: SideWalls::Periodic }),
-        periodic_y: true,
-    }
+    // the 3D bench's shells, 0.15σ (the box below keeps 2D's 0.6)
+    Params { restitution, seed, ..Params::periodic_cube(n, phi) }
 }
 
 type Spheres = Simulation<Monodisperse, Three>;

@@ -4,8 +4,7 @@
 
 use super::checks::{figure, line, points};
 use super::{Level, Outcome, Row};
-use crate::engine::boundary::{HorizontalWall, SideWalls};
-use crate::engine::{DepthBox, Monodisperse, Observer, Params, Simulation, Stop, Three};
+use crate::engine::{Monodisperse, Observer, Params, Simulation, Stop, Three};
 use crate::observe::stats::block_mean_error;
 use plotters::style::{BLACK, BLUE};
 use std::f64::consts::PI;
@@ -17,24 +16,7 @@ const CS_MODEL_ERROR: f64 = 0.004;
 
 /// N unit spheres in a periodic cube at volume fraction φ, restitution r.
 fn cube(n: usize, phi: f64, restitution: f64, seed: u64) -> Params {
-    let side = (n as f64 * PI / (6.0 * phi)).cbrt();
-    Params {
-        n,
-        width: side,
-        height: side,
-        gravity: 0.0,
-        restitution,
-        bottom: HorizontalWall::Elastic,
-        top: HorizontalWall::Elastic,
-        sides: SideWalls::Periodic,
-        wall_temperature: 1.0,
-        pair_collisions: true,
-        shell: 0.15,
-        seed,
-        tc: 0.0,
-        depth: Some(DepthBox { length: side, walls: SideWalls::Periodic }),
-        periodic_y: true,
-    }
+    Params { restitution, seed, ..Params::periodic_cube(n, phi) }
 }
 
 fn spheres(p: Params) -> Simulation<Monodisperse, Three> {
