@@ -384,7 +384,10 @@ fn bench_times_spheres_in_a_periodic_cube_and_refuses_options_it_cannot_honour()
     assert_eq!((row[0], row[1]), (500.0, 1250.0));
     assert!(row[3] > 0.0 && row[5] > 1.0, "{row:?}");
     for (args, message) in [
-        (&["bench", "--dimensions", "3", "--set", "system.n=10"][..], "--config and --set describe 2D runs"),
+        (
+            &["bench", "--dimensions", "3", "--set", "system.n=10"][..],
+            "time a 3D config (system.dimensions = 3) with --config or --set alone",
+        ),
         (&["bench", "--volume-fraction", "0.2"][..], "--volume-fraction and --shell need --dimensions 3"),
         (&["bench", "--dimensions", "3", "--volume-fraction", "0.6"][..], "--volume-fraction must be in (0, 0.5]"),
         (&["bench", "--dimensions", "3", "--shell=-1"][..], "--shell must be positive"),
@@ -396,4 +399,75 @@ fn bench_times_spheres_in_a_periodic_cube_and_refuses_options_it_cannot_honour()
     }
     let r = granconv(&["bench", "--dimensions", "4"]);
     assert_eq!(r.status.code(), Some(2));
+}
+
+/// A quasi-2D box of spheres in one line of config: `granconv run` writes
+/// its files (3D snapshots, the 3D image), `granconv bench --config` times
+/// it, and a start from another run's state or a file is refused with a
+/// message, exit 2, nothing written (not built for spheres yet; a run of
+/// disks is no start for spheres).
+#[test]
+fn a_run_of_spheres_writes_its_files_and_refuses_starts_it_cannot_take() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a");
+    let spheres = ["--set", "system.dimensions=3", "--set", "system.depth=3"];
+    let mut args = vec!["run", "--out", a.to_str().unwrap(), "-q", "--set", "measure.snapshot_every=1"];
+    args.extend(SHORT);
+    args.extend(spheres);
+    ok(&granconv(&args));
+    let s = read_summary(&a);
+    assert_eq!(s["depth"], 3.0);
+    let dump = std::fs::read_to_string(a.join("snapshots.lammpstrj")).unwrap();
+    assert!(dump.contains("ITEM: BOX BOUNDS ff ff ff\n0 "), "{}", &dump[..300]);
+    assert!(dump.contains("\n0 3\nITEM: ATOMS id type x y z vx vy vz radius\n"));
+    let vti = std::fs::read_to_string(a.join("fields.vti")).unwrap();
+    assert!(vti.contains("WholeExtent=\"0 20 0 20 0 "), "{}", &vti[..400]);
+    assert!(a.join("velocity-density.png").exists());
+    let profiles = std::fs::read_to_string(a.join("profiles.csv")).unwrap();
+    assert!(profiles.contains("height,density,volume_fraction,T_x,T_y,T_z,T,ux,uy\n"));
+    // pictures and a movie of a finished 3D run, from its depth-averaged fields
+    ok(&granconv(&["movie", a.to_str().unwrap(), "--disks"]));
+    // bench reads a 3D config
+    let cfg = tmp.path().join("spheres.toml");
+    std::fs::write(&cfg, "[system]\ndimensions = 3\ndepth = 4\n").unwrap();
+    let r = granconv(&["bench", "--config", cfg.to_str().unwrap(), "--n", "400", "--warmup", "2", "--measure", "2"]);
+    ok(&r);
+    let out = String::from_utf8(r.stdout).unwrap();
+    assert!(out.lines().nth(1).unwrap().trim_start().starts_with("400 "), "{out}");
+    // starts a 3D run cannot take
+    let from = |source: &Path, extra: &[&str]| {
+        let out = tmp.path().join("b");
+        let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q", "--from", source.to_str().unwrap()];
+        args.extend(SHORT);
+        args.extend(extra);
+        let r = granconv(&args);
+        assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+        assert!(!out.exists(), "nothing left behind");
+        String::from_utf8_lossy(&r.stderr).to_string()
+    };
+    let err = from(&a, &[]);
+    assert!(err.contains("a 3D run starts from its config's initial state or its own checkpoint"), "{err}");
+    let disks = tmp.path().join("disks");
+    let mut args = vec!["run", "--out", disks.to_str().unwrap(), "-q", "--no-plots"];
+    args.extend(SHORT);
+    ok(&granconv(&args));
+    // the disks' config made 3D keeps their area fraction: refused by key
+    let err = from(&disks, &spheres);
+    assert!(err.contains("`system.area_fraction`: is the packing of disks"), "{err}");
+    // a file of disks as the initial state of spheres
+    let d = tmp.path().join("d");
+    let mut args = vec!["run", "--out", d.to_str().unwrap(), "-q", "--no-plots", "--set", "measure.snapshot_every=1"];
+    args.extend(SHORT);
+    ok(&granconv(&args));
+    let frames = d.join("snapshots.lammpstrj");
+    let out = tmp.path().join("c");
+    let mut args =
+        vec!["run", "--out", out.to_str().unwrap(), "-q", "--initial", frames.to_str().unwrap(), "--frame", "0"];
+    args.extend(SHORT);
+    args.extend(spheres);
+    let r = granconv(&args);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains("takes disks (2D) only for now"), "{err}");
+    assert!(!out.exists());
 }

@@ -125,7 +125,7 @@ fn damaged_checkpoints_are_refused_with_a_message() {
         }),
         // written by granconv c3bb800 (format 2): refused, never misread
         (
-            "checkpoint format 2, this granconv (0.1.0) reads format 5",
+            "checkpoint format 2, this granconv (0.1.0) reads format 6",
             std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/checkpoints/format2.bin"))
                 .unwrap(),
         ),

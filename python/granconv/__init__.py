@@ -384,13 +384,19 @@ class Simulation:
         return self._sim.time
 
     @property
+    def dimensions(self) -> int:
+        """2 (disks) or 3 (spheres, ``system.dimensions = 3``)."""
+        return self._sim.dimensions
+
+    @property
     def positions(self) -> np.ndarray:
-        """N×2 positions at the current time (x wrapped in a channel)."""
+        """Positions at the current time: N×2 for disks, N×3 (x, y, z) for
+        spheres (x wrapped in a channel, z in a periodic depth)."""
         return self._sim.positions()
 
     @property
     def velocities(self) -> np.ndarray:
-        """N×2 velocities at the current time."""
+        """Velocities at the current time: N×2 for disks, N×3 for spheres."""
         return self._sim.velocities()
 
     @property

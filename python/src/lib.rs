@@ -7,7 +7,7 @@
 //! progress function and check for signals, so Ctrl-C stops a run the way
 //! SIGINT stops the command (a checkpoint, then KeyboardInterrupt).
 
-use granconv::engine::{DiskState, Simulation as Engine, Stop};
+use granconv::engine::{Monodisperse, Simulation as EngineOf, Stop, Three};
 use granconv::io::config::{Config, MeasureConfig};
 use granconv::observe::fields::FieldSampler;
 use granconv::run_folder::{Job, resumable_state, run_job};
@@ -242,6 +242,22 @@ fn theory<'py>(
     Ok((json, columns))
 }
 
+/// The engine of a step-by-step simulation: unit disks or unit spheres.
+enum Engine {
+    Disks(EngineOf<Monodisperse>),
+    Spheres(EngineOf<Monodisperse, Three>),
+}
+
+/// `$body` with `$e` bound to the engine, whichever dimension it has.
+macro_rules! on {
+    ($engine:expr, $e:ident => $body:expr) => {
+        match $engine {
+            Engine::Disks($e) => $body,
+            Engine::Spheres($e) => $body,
+        }
+    };
+}
+
 /// A simulation under step-by-step control (granconv.Simulation wraps it).
 #[pyclass(module = "granconv._core")]
 struct Simulation {
@@ -254,22 +270,44 @@ struct Simulation {
 const CHUNK_PER_DISK: u64 = 20;
 
 impl Simulation {
-    /// An N×2 array of two numbers of each disk's state at the current time.
-    fn per_disk<'py>(&self, py: Python<'py>, f: impl Fn(DiskState) -> [f64; 2]) -> Bound<'py, PyArray2<f64>> {
-        let t = self.engine.time();
-        let rows: Vec<Vec<f64>> = (0..self.engine.n()).map(|i| f(self.engine.state_at(i, t)).to_vec()).collect();
-        PyArray2::from_vec2(py, &rows).expect("rows of two")
+    /// Each particle's position (`velocity` false) or velocity at the
+    /// current time: N×2 for disks, N×3 for spheres.
+    fn per_disk<'py>(&self, py: Python<'py>, velocity: bool) -> Bound<'py, PyArray2<f64>> {
+        let rows: Vec<Vec<f64>> = on!(&self.engine, e => {
+            let t = e.time();
+            (0..e.n())
+                .map(|i| {
+                    let s = e.state_at(i, t);
+                    let (z, vz) = e.depth_at(i, t);
+                    let three = matches!(self.engine, Engine::Spheres(_));
+                    match (velocity, three) {
+                        (false, false) => vec![s.x, s.y],
+                        (true, false) => vec![s.vx, s.vy],
+                        (false, true) => vec![s.x, s.y, z],
+                        (true, true) => vec![s.vx, s.vy, vz],
+                    }
+                })
+                .collect()
+        });
+        PyArray2::from_vec2(py, &rows).expect("rows of one length")
+    }
+
+    /// The time and pair collisions so far.
+    fn clock(&self) -> (f64, u64) {
+        on!(&self.engine, e => (e.time(), e.counters().pair_collisions))
     }
 
     /// Advances to `stop` in chunks (each ends where `chunk` says), checking
     /// for Ctrl-C between chunks with the GIL released inside them.
-    fn advance_in_chunks(&mut self, py: Python<'_>, stop_at: impl Fn(&Engine) -> Option<Stop>) -> PyResult<()> {
-        while let Some(stop) = stop_at(&self.engine) {
-            let (engine, sampler) = (&mut self.engine, &mut self.sampler);
-            py.detach(|| engine.run(stop, sampler)).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    fn advance_in_chunks(&mut self, py: Python<'_>, stop_at: impl Fn(f64, u64) -> Option<Stop>) -> PyResult<()> {
+        loop {
+            let (t, pairs) = self.clock();
+            let Some(stop) = stop_at(t, pairs) else { return Ok(()) };
+            let sampler = &mut self.sampler;
+            let result = on!(&mut self.engine, e => py.detach(|| e.run(stop, sampler)));
+            result.map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
             py.check_signals()?;
         }
-        Ok(())
     }
 }
 
@@ -285,110 +323,124 @@ impl Simulation {
             )));
         }
         let params = config.resolve().params;
-        let mut engine = Engine::new(params).map_err(|e| PyValueError::new_err(e.to_string()))?;
-        engine.set_sample_interval(config.measure.sample_interval);
+        let bad = |e: granconv::engine::InitError| PyValueError::new_err(e.to_string());
+        let mut engine = if config.system.three_d() {
+            Engine::Spheres(EngineOf::<Monodisperse, Three>::build(params, Monodisperse).map_err(bad)?)
+        } else {
+            Engine::Disks(EngineOf::new(params).map_err(bad)?)
+        };
+        on!(&mut engine, e => e.set_sample_interval(config.measure.sample_interval));
         Ok(Simulation { engine, config, sampler: None })
     }
 
     /// Advances by `n` pair collisions.
     fn advance_collisions(&mut self, py: Python<'_>, n: u64) -> PyResult<()> {
-        let target = self.engine.counters().pair_collisions + n;
-        let chunk = CHUNK_PER_DISK * self.engine.n() as u64;
-        self.advance_in_chunks(py, |e| {
-            let now = e.counters().pair_collisions;
-            (now < target).then(|| Stop::PairCollisions(target.min(now + chunk)))
-        })
+        let target = self.clock().1 + n;
+        let chunk = CHUNK_PER_DISK * self.n() as u64;
+        self.advance_in_chunks(py, |_, now| (now < target).then(|| Stop::PairCollisions(target.min(now + chunk))))
     }
 
     /// Advances by `dt` time units.
     fn advance_time(&mut self, py: Python<'_>, dt: f64) -> PyResult<()> {
-        let target = self.engine.time() + dt;
+        let target = self.clock().0 + dt;
         // a chunk of time in which about CHUNK_PER_DISK collisions per disk happen
         let chunk = (CHUNK_PER_DISK as f64 / 2.0).max(1.0);
-        self.advance_in_chunks(py, |e| (e.time() < target).then(|| Stop::Time(target.min(e.time() + chunk))))
+        self.advance_in_chunks(py, |t, _| (t < target).then(|| Stop::Time(target.min(t + chunk))))
     }
 
+    /// 2 (disks) or 3 (spheres).
+    #[getter]
+    fn dimensions(&self) -> usize {
+        match self.engine {
+            Engine::Disks(_) => 2,
+            Engine::Spheres(_) => 3,
+        }
+    }
     #[getter]
     fn n(&self) -> usize {
-        self.engine.n()
+        on!(&self.engine, e => e.n())
     }
     #[getter]
     fn time(&self) -> f64 {
-        self.engine.time()
+        self.clock().0
     }
     #[getter]
     fn pair_collisions(&self) -> u64 {
-        self.engine.counters().pair_collisions
+        self.clock().1
     }
     #[getter]
     fn wall_collisions(&self) -> u64 {
-        self.engine.counters().wall_collisions
+        on!(&self.engine, e => e.counters().wall_collisions)
     }
     #[getter]
     fn temperature(&self) -> f64 {
-        self.engine.kinetic_temperature()
+        on!(&self.engine, e => e.kinetic_temperature())
     }
     #[getter]
     fn momentum_x(&self) -> f64 {
-        self.engine.momentum_x()
+        on!(&self.engine, e => e.momentum_x())
     }
     #[getter]
     fn restitution(&self) -> f64 {
-        self.engine.params().restitution
+        on!(&self.engine, e => e.params().restitution)
     }
     #[getter]
     fn wall_temperature(&self) -> f64 {
-        self.engine.params().wall_temperature
+        on!(&self.engine, e => e.params().wall_temperature)
     }
 
     fn set_restitution(&mut self, r: f64) -> PyResult<()> {
-        self.engine.set_restitution(r).map_err(PyValueError::new_err)
+        on!(&mut self.engine, e => e.set_restitution(r)).map_err(PyValueError::new_err)
     }
     fn set_wall_temperature(&mut self, t: f64) -> PyResult<()> {
-        self.engine.set_wall_temperature(t).map_err(PyValueError::new_err)
+        on!(&mut self.engine, e => e.set_wall_temperature(t)).map_err(PyValueError::new_err)
     }
 
-    /// N×2 positions at the current time.
+    /// Positions at the current time: N×2 (disks) or N×3 (spheres).
     fn positions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        self.per_disk(py, |s| [s.x, s.y])
+        self.per_disk(py, false)
     }
 
-    /// N×2 velocities at the current time.
+    /// Velocities at the current time: N×2 (disks) or N×3 (spheres).
     fn velocities<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        self.per_disk(py, |s| [s.vx, s.vy])
+        self.per_disk(py, true)
     }
 
     /// Each row's disk number in the initial state.
     fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u32>> {
-        let ids: Vec<u32> = (0..self.engine.n()).map(|i| self.engine.disk_id(i)).collect();
+        let ids: Vec<u32> = on!(&self.engine, e => (0..e.n()).map(|i| e.disk_id(i)).collect());
         PyArray1::from_vec(py, ids)
     }
 
     fn energy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let c = self.engine.counters();
-        d.set_item("total", self.engine.total_energy())?;
-        d.set_item("initial", self.engine.initial_energy())?;
-        d.set_item("injected", c.injected())?;
-        d.set_item("dissipated", c.dissipated.value())?;
-        d.set_item("ledger_error", self.engine.ledger_error())?;
+        let (total, initial, injected, dissipated, ledger) = on!(&self.engine, e => {
+            let c = e.counters();
+            (e.total_energy(), e.initial_energy(), c.injected(), c.dissipated.value(), e.ledger_error())
+        });
+        d.set_item("total", total)?;
+        d.set_item("initial", initial)?;
+        d.set_item("injected", injected)?;
+        d.set_item("dissipated", dissipated)?;
+        d.set_item("ledger_error", ledger)?;
         Ok(d)
     }
 
     fn attach_measurements(&mut self) {
         let m = &self.config.measure;
-        self.sampler = Some(FieldSampler::new(
-            &self.engine,
-            MeasureConfig::grid_cells(m.grid),
-            MeasureConfig::grid_cells(m.circulation_grid),
-            MeasureConfig::grid_cells(m.correlation_grid),
+        let cells = |g| MeasureConfig::grid_cells(g);
+        self.sampler = Some(on!(&self.engine, e => FieldSampler::new(
+            e,
+            cells(m.grid),
+            cells(m.circulation_grid),
+            cells(m.correlation_grid),
             false,
-        ));
+        )));
     }
 
     fn end_window(&mut self) -> PyResult<()> {
         let s = self.sampler.as_mut().ok_or_else(|| PyValueError::new_err("call attach_measurements() first"))?;
-        s.end_window(&self.engine);
+        on!(&self.engine, e => s.end_window(e));
         Ok(())
     }
 
@@ -431,6 +483,10 @@ impl Simulation {
         d.set_item("ux", grid(&f.ux)?)?;
         d.set_item("uy", grid(&f.uy)?)?;
         d.set_item("temperature", grid(&f.temperature)?)?;
+        if !f.temperature_z.is_empty() {
+            // spheres: the fields are averages over the depth
+            d.set_item("temperature_z", grid(&f.temperature_z)?)?;
+        }
         let (x, y) = g.centres();
         d.set_item("x", PyArray1::from_vec(py, x))?;
         d.set_item("y", PyArray1::from_vec(py, y))?;

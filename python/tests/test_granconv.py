@@ -380,3 +380,70 @@ def test_movie_writes_gifs_whose_frames_pil_counts(tmp_path):
         granconv.movie(run.path, fps=0)
     with pytest.raises(ValueError, match="not a finished run"):
         granconv.movie(tmp_path)
+
+
+SPHERES = {
+    "system": {"dimensions": 3, "n": 400, "depth": 4},
+    "collisions": {"qn": 8},
+    "run": {"cycle": 20, "warmup_cycles": 0, "cycles": 2},
+    "measure": {"grid": [5, 5], "circulation_grid": [5, 5], "correlation_grid": [5, 5], "snapshot_every": 1},
+}
+
+
+def test_a_run_of_spheres_writes_3d_snapshots_that_gsd_and_ovito_read_and_depth_averaged_fields(tmp_path):
+    gsd_hoomd = _need("gsd.hoomd")
+    ovito_io = _need("ovito.io")
+    cfg = granconv.Config(SPHERES)
+    text = granconv.run(cfg, tmp_path / "text", progress=False, plots=False)
+    binary = granconv.run(cfg.copy().set("measure.snapshot_format", "gsd"), tmp_path / "gsd", progress=False, plots=False)
+    s = text.summary
+    assert s["depth"] == 4 and s["config"]["system"]["dimensions"] == 3
+    with gsd_hoomd.open(binary.path / "snapshots.gsd", "r") as traj:
+        frame = traj[-1]
+        assert frame.configuration.dimensions == 3
+        box = frame.configuration.box
+        assert abs(box[2] - 4) < 1e-6 and abs(box[0] - s["width"]) < 1e-4
+        z = frame.particles.position[:, 2] + box[2] / 2
+        # every sphere inside the depth, its centre half a diameter from the walls
+        assert z.min() >= 0.5 - 1e-4 and z.max() <= 4 - 0.5 + 1e-4
+        assert np.abs(frame.particles.velocity[:, 2]).max() > 0
+        # the same trajectory as the text dump (z in its fifth column)
+        lines = (text.path / "snapshots.lammpstrj").read_text().splitlines()
+        dumped = np.array([[float(v) for v in line.split()[2:5]] for line in lines[-400:]])
+        assert np.allclose(frame.particles.position + box[:3] / 2, dumped, atol=1e-4)
+    data = ovito_io.import_file(str(text.path / "snapshots.lammpstrj")).compute(1)
+    assert data.particles.count == 400
+    assert abs(data.cell.matrix[2, 2] - 4) < 1e-9
+    assert np.ptp(np.asarray(data.particles.positions)[:, 2]) > 1
+    ov = ovito_io.import_file(str(binary.path / "snapshots.gsd")).compute(1)
+    assert ov.particles.count == 400
+    # the fields are averages over the depth, with T_z beside T_x and T_y
+    f = np.load(text.path / "fields.npz")
+    assert f["density"].shape == (5, 5) and "temperature_z" in f and "volume_fraction" in f
+    assert np.allclose(f["temperature"], (f["temperature_x"] + f["temperature_y"] + f["temperature_z"]) / 3)
+    assert f["density_3d"].shape[1:] == (5, 5)
+    cell = s["width"] / 5 * s["height"] / 5 * 4
+    assert abs(f["density"].sum() * cell - 400) < 1e-9
+    profiles = text.profiles
+    assert "T_z" in profiles.columns and "volume_fraction" in profiles.columns
+
+
+def test_a_step_by_step_simulation_of_spheres_gives_n_by_3_arrays():
+    sim = granconv.Simulation(SPHERES)
+    sim.advance(collisions=2000)
+    assert sim.dimensions == 3
+    assert sim.positions.shape == (400, 3) and sim.velocities.shape == (400, 3)
+    z = sim.positions[:, 2]
+    assert z.min() >= 0.5 - 1e-12 and z.max() <= 3.5 + 1e-12
+    e = sim.energy
+    assert e["ledger_error"] < 1e-9
+    # the kinetic temperature counts three degrees of freedom
+    v = sim.velocities
+    assert abs(sim.temperature - (v ** 2).sum() / (3 * 400)) < 1e-12
+
+
+def test_3d_keys_in_a_2d_config_are_refused_naming_the_key():
+    with pytest.raises(ValueError, match="system.depth"):
+        granconv.Simulation({"system": {"depth": 5}})
+    with pytest.raises(ValueError, match="system.depth"):
+        granconv.run({"system": {"dimensions": 3}}, progress=False)

@@ -120,7 +120,7 @@ fn sphere_options(args: &BenchArgs) -> Result<Option<(f64, f64)>, CliError> {
     }
     if args.config.is_some() || !args.set.is_empty() {
         return Err(CliError::Input(
-            "--dimensions 3 times the periodic cube of spheres: --config and --set describe 2D runs (3D configs are not read yet)"
+            "--dimensions 3 times the periodic cube of spheres: time a 3D config (system.dimensions = 3) with --config or --set alone"
                 .into(),
         ));
     }
@@ -161,10 +161,20 @@ pub fn run(args: BenchArgs) -> Result<(), CliError> {
         let params = config.resolve().params;
         let bad = |e: granconv::engine::InitError| CliError::Input(e.to_string());
         // the same dispatch as a run: one smooth unit species on the
-        // zero-sized kind, anything else on the mixture kind
-        match granconv::species::Table::of(&config) {
-            None => time_one(Simulation::new(params).map_err(bad)?, n, warmup, args.measure)?,
-            Some(t) => time_one(Simulation::with_kind(params, t.mixture()).map_err(bad)?, n, warmup, args.measure)?,
+        // zero-sized kind, anything else on the mixture kind; disks or spheres
+        use granconv::engine::{Monodisperse, Three};
+        let (table, three) = (granconv::species::Table::of(&config), config.system.three_d());
+        match (table, three) {
+            (None, false) => time_one(Simulation::new(params).map_err(bad)?, n, warmup, args.measure)?,
+            (Some(t), false) => {
+                time_one(Simulation::with_kind(params, t.mixture()).map_err(bad)?, n, warmup, args.measure)?
+            }
+            (None, true) => {
+                time_one(Simulation::<_, Three>::build(params, Monodisperse).map_err(bad)?, n, warmup, args.measure)?
+            }
+            (Some(t), true) => {
+                time_one(Simulation::<_, Three>::build(params, t.mixture()).map_err(bad)?, n, warmup, args.measure)?
+            }
         }
     }
     Ok(())

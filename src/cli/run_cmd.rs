@@ -158,12 +158,22 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
     let (_, qn) = config.dissipation();
     if !args.quiet {
         eprintln!(
-            "granconv {}: N = {}, qN = {qn}, bottom {}, top {}, sides {}, {} + {} cycles of {} collisions per particle; {} {}",
+            "granconv {}: N = {}{}, qN = {qn}, bottom {}, top {}, sides {}{}, {} + {} cycles of {} collisions per particle; {} {}",
             env!("CARGO_PKG_VERSION"),
             config.system.n,
+            match config.depth() {
+                Some(d) => format!(
+                    " spheres in {:.2} x {:.2} x {d:.2} (phi = {})",
+                    config.width(),
+                    config.height(),
+                    config.system.volume_fraction()
+                ),
+                None => String::new(),
+            },
             config.walls.bottom,
             config.walls.top,
             config.walls.sides,
+            config.walls.depth.map_or(String::new(), |w| format!(", depth {w}")),
             config.run.warmup_cycles,
             config.run.cycles,
             config.run.cycle,

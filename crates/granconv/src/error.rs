@@ -34,7 +34,10 @@ impl Error {
         match self {
             Error::Config(_) | Error::Input(_) => true,
             Error::Output(e) => e.is_bad_input(),
-            Error::Job(e) => matches!(e, JobError::Init(_) | JobError::BadCheckpoint(_) | JobError::Memory(_)),
+            Error::Job(e) => matches!(
+                e,
+                JobError::Init(_) | JobError::BadCheckpoint(_) | JobError::Memory(_) | JobError::Unsupported(_)
+            ),
             Error::Interrupted(_) | Error::Failure(_) => false,
         }
     }

@@ -12,14 +12,14 @@
 //! measurements (it changes nothing in the results):
 //!
 //! ```
-//! use granconv::engine::{Observer, ParticleKind, Wall};
+//! use granconv::engine::{Dim, Observer, ParticleKind, Wall};
 //! use granconv::run::{Hooks, execute_observed};
 //!
 //! #[derive(Default)]
 //! struct BaseHits(u64);
-//! // generic over the particle kind, so that it can watch any run (one
-//! // species of unit disks, or a mixture)
-//! impl<K: ParticleKind> Observer<K> for BaseHits {
+//! // generic over the particle kind and the dimension, so that it can
+//! // watch any run (unit disks or a mixture, in 2D or 3D)
+//! impl<K: ParticleKind, D: Dim> Observer<K, D> for BaseHits {
 //!     fn wall_hit(&mut self, wall: Wall, _t: f64, _before: [f64; 2], _after: [f64; 2]) {
 //!         if wall == Wall::Bottom { self.0 += 1 }
 //!     }

@@ -21,6 +21,11 @@ use crate::io::config::Config;
 
 /// Bytes per disk (measured 223 at N = 10⁶, 210 at 10⁷; rounded up).
 pub const BYTES_PER_DISK: u64 = 300;
+/// Bytes per sphere of a 3D run (the engine holds 283 at N = 10⁶:
+/// `granconv bench --dimensions 3`, docs/spheres.md; the record adds z,
+/// v_z and the shell's z, the rows hold 15 neighbours), rounded up as for
+/// disks.
+pub const BYTES_PER_SPHERE: u64 = 400;
 /// Bytes that do not grow with N (measured about 5 MB, rounded up).
 pub const FIXED_BYTES: u64 = 32 << 20;
 
@@ -31,7 +36,8 @@ pub fn estimate(config: &Config) -> u64 {
     let windows = config.run.cycles / (m.window_cycles.max(1) as u64);
     // three per-window fields of the main grid, and the run's sums
     let fields = 8 * cells * (3 * windows + 16);
-    config.system.n.max(0) as u64 * BYTES_PER_DISK + FIXED_BYTES + fields
+    let per_particle = if config.system.three_d() { BYTES_PER_SPHERE } else { BYTES_PER_DISK };
+    config.system.n.max(0) as u64 * per_particle + FIXED_BYTES + fields
 }
 
 /// The memory this process can still have, in bytes, and what limits it:
@@ -84,9 +90,11 @@ pub fn check(config: &Config) -> Result<(), Error> {
     let need = estimate(config);
     match available() {
         Some((have, what)) if need > have => Err(Error::Input(format!(
-            "`system.n` = {} needs about {} of memory ({BYTES_PER_DISK} bytes per disk), more than the {} left by {what}: lower system.n",
+            "`system.n` = {} needs about {} of memory ({} bytes per {}), more than the {} left by {what}: lower system.n",
             config.system.n,
             gib(need),
+            if config.system.three_d() { BYTES_PER_SPHERE } else { BYTES_PER_DISK },
+            if config.system.three_d() { "sphere" } else { "disk" },
             gib(have)
         ))),
         _ => Ok(()),

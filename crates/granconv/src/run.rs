@@ -7,7 +7,8 @@
 //! stopping and resuming the event loop does not change the trajectory.
 
 use crate::engine::{
-    Counters, EngineState, InitError, Mixture, Monodisperse, Observer, ParticleKind, RunError, Simulation, Stop,
+    Counters, Dim, DiskState, EngineState, InitError, Mixture, Monodisperse, Observer, Params, ParticleKind, RunError,
+    Simulation, Stop, Three, Two,
 };
 use crate::io::config::MeasureConfig;
 use crate::io::config::{Config, Resolved};
@@ -46,6 +47,9 @@ pub enum JobError {
     Checkpoint(std::io::Error),
     #[error("the checkpoint does not fit this run: {0}")]
     BadCheckpoint(String),
+    /// A start this kind of run cannot take (named in the message).
+    #[error("{0}")]
+    Unsupported(String),
     #[error("interrupted")]
     Interrupted,
     /// The run does not fit in the memory this process can have.
@@ -255,6 +259,9 @@ pub struct Summary {
     pub qn: f64,
     pub width: f64,
     pub height: f64,
+    /// 3D: the box's depth D (absent in 2D).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub depth: Option<f64>,
     pub gravity: f64,
     pub restitution: f64,
     pub pair_collisions: u64,
@@ -298,7 +305,7 @@ pub fn thread_cpu_seconds() -> f64 {
 }
 
 /// The clock of the run: collisions per particle so far.
-fn clock<K: ParticleKind>(sim: &Simulation<K>, pairs: bool) -> f64 {
+fn clock<K: ParticleKind, D: Dim>(sim: &Simulation<K, D>, pairs: bool) -> f64 {
     let c = sim.counters();
     if pairs { 2.0 * c.pair_collisions as f64 / sim.n() as f64 } else { c.wall_collisions as f64 / sim.n() as f64 }
 }
@@ -359,40 +366,75 @@ pub enum SavedEngine<'a> {
     Monodisperse(Cow<'a, EngineState<Monodisperse>>),
     /// Species, sizes, masses, spins.
     Mixture(Cow<'a, EngineState<Mixture>>),
+    /// One species of unit smooth spheres (3D).
+    Spheres(Cow<'a, EngineState<Monodisperse, Three>>),
+    /// Species, sizes and masses of spheres (3D).
+    SphereMixture(Cow<'a, EngineState<Mixture, Three>>),
 }
 
-/// The particle kinds a run can have, and their saved states.
-pub trait RunKind: ParticleKind {
-    fn save(state: &EngineState<Self>) -> SavedEngine<'_>;
-    fn restore(saved: SavedEngine<'_>) -> Result<EngineState<Self>, String>;
-}
-
-impl RunKind for Monodisperse {
-    fn save(state: &EngineState<Self>) -> SavedEngine<'_> {
-        SavedEngine::Monodisperse(Cow::Borrowed(state))
+/// The particle kinds a run can have in dimension `D`, and their saved
+/// states.
+pub trait RunKind<D: Dim = Two>: ParticleKind {
+    /// What a checkpoint of this kind holds, in words.
+    const HOLDS: &'static str;
+    fn save(state: &EngineState<Self, D>) -> SavedEngine<'_>;
+    /// The state, or None when the checkpoint holds another kind.
+    fn take(saved: SavedEngine<'_>) -> Option<EngineState<Self, D>>;
+    /// A simulation at time 0 from given positions and velocities.
+    fn from_disk_states(params: Params, kind: Self, states: &[DiskState]) -> Result<Simulation<Self, D>, JobError>;
+    fn restore(saved: SavedEngine<'_>) -> Result<EngineState<Self, D>, String> {
+        let holds = saved.holds();
+        Self::take(saved).ok_or_else(|| format!("the checkpoint holds {holds}, the config {}", Self::HOLDS))
     }
-    fn restore(saved: SavedEngine<'_>) -> Result<EngineState<Self>, String> {
-        match saved {
-            SavedEngine::Monodisperse(s) => Ok(s.into_owned()),
-            SavedEngine::Mixture(_) => {
-                Err("the checkpoint holds a mixture, the config one species of unit disks".into())
+}
+
+macro_rules! run_kind {
+    ($kind:ty, $dim:ty, $variant:ident, $holds:expr, $given:expr) => {
+        impl RunKind<$dim> for $kind {
+            const HOLDS: &'static str = $holds;
+            fn from_disk_states(
+                params: Params,
+                kind: Self,
+                states: &[DiskState],
+            ) -> Result<Simulation<Self, $dim>, JobError> {
+                $given(params, kind, states)
+            }
+            fn save(state: &EngineState<Self, $dim>) -> SavedEngine<'_> {
+                SavedEngine::$variant(Cow::Borrowed(state))
+            }
+            fn take(saved: SavedEngine<'_>) -> Option<EngineState<Self, $dim>> {
+                match saved {
+                    SavedEngine::$variant(s) => Some(s.into_owned()),
+                    _ => None,
+                }
             }
         }
-    }
+    };
 }
 
-impl RunKind for Mixture {
-    fn save(state: &EngineState<Self>) -> SavedEngine<'_> {
-        SavedEngine::Mixture(Cow::Borrowed(state))
-    }
-    fn restore(saved: SavedEngine<'_>) -> Result<EngineState<Self>, String> {
-        match saved {
-            SavedEngine::Mixture(s) => Ok(s.into_owned()),
-            SavedEngine::Monodisperse(_) => {
-                Err("the checkpoint holds one species of unit disks, the config a mixture or rough disks".into())
-            }
-        }
-    }
+fn given_disks<K: ParticleKind>(params: Params, kind: K, states: &[DiskState]) -> Result<Simulation<K>, JobError> {
+    Ok(Simulation::from_disk_states(params, kind, states)?)
+}
+
+fn given_spheres<K: ParticleKind>(_: Params, _: K, _: &[DiskState]) -> Result<Simulation<K, Three>, JobError> {
+    Err(JobError::Unsupported(START_FROM_SPHERES.into()))
+}
+
+run_kind!(Monodisperse, Two, Monodisperse, "one species of unit disks (2D)", given_disks);
+run_kind!(Mixture, Two, Mixture, "a mixture or rough disks (2D)", given_disks);
+run_kind!(Monodisperse, Three, Spheres, "one species of unit spheres (3D)", given_spheres);
+run_kind!(Mixture, Three, SphereMixture, "a mixture of spheres (3D)", given_spheres);
+
+/// An observer of every kind of run: both particle kinds in both
+/// dimensions (what `impl<K: ParticleKind, D: Dim> Observer<K, D>` gives).
+pub trait RunObserver:
+    Observer<Monodisperse> + Observer<Mixture> + Observer<Monodisperse, Three> + Observer<Mixture, Three>
+{
+}
+
+impl<O> RunObserver for O where
+    O: Observer<Monodisperse> + Observer<Mixture> + Observer<Monodisperse, Three> + Observer<Mixture, Three>
+{
 }
 
 impl SavedEngine<'_> {
@@ -401,6 +443,17 @@ impl SavedEngine<'_> {
         match self {
             SavedEngine::Monodisperse(s) => SavedEngine::Monodisperse(Cow::Owned(s.as_ref().clone())),
             SavedEngine::Mixture(s) => SavedEngine::Mixture(Cow::Owned(s.as_ref().clone())),
+            SavedEngine::Spheres(s) => SavedEngine::Spheres(Cow::Owned(s.as_ref().clone())),
+            SavedEngine::SphereMixture(s) => SavedEngine::SphereMixture(Cow::Owned(s.as_ref().clone())),
+        }
+    }
+    /// What the checkpoint holds, in words.
+    pub fn holds(&self) -> &'static str {
+        match self {
+            SavedEngine::Monodisperse(_) => <Monodisperse as RunKind<Two>>::HOLDS,
+            SavedEngine::Mixture(_) => <Mixture as RunKind<Two>>::HOLDS,
+            SavedEngine::Spheres(_) => <Monodisperse as RunKind<Three>>::HOLDS,
+            SavedEngine::SphereMixture(_) => <Mixture as RunKind<Three>>::HOLDS,
         }
     }
     /// The counters at the time the state was saved.
@@ -408,14 +461,20 @@ impl SavedEngine<'_> {
         match self {
             SavedEngine::Monodisperse(s) => s.counters(),
             SavedEngine::Mixture(s) => s.counters(),
+            SavedEngine::Spheres(s) => s.counters(),
+            SavedEngine::SphereMixture(s) => s.counters(),
         }
     }
-    /// Every disk's position and velocity, in the order of their ids.
+    /// Every disk's position and velocity, in the order of their ids
+    /// (2D: a 3D run cannot yet start another from its state).
     pub fn disk_states(self, config: &Config) -> Result<Vec<crate::engine::DiskState>, String> {
         let params = config.resolve().params;
         Ok(match self {
             SavedEngine::Monodisperse(s) => Simulation::from_state(params, s.into_owned())?.disk_states(),
             SavedEngine::Mixture(s) => Simulation::from_state(params, s.into_owned())?.disk_states(),
+            SavedEngine::Spheres(_) | SavedEngine::SphereMixture(_) => {
+                return Err(START_FROM_SPHERES.into());
+            }
         })
     }
 }
@@ -484,7 +543,7 @@ pub fn execute_with(config: &Config, resume: Option<RunState<'static>>, hooks: H
 /// is, and cannot change the run (the same config gives the same results
 /// with or without it). Several observers go in as a tuple. After a
 /// resume it sees only what happens after the checkpoint.
-pub fn execute_observed<O: Observer<Monodisperse> + Observer<Mixture>>(
+pub fn execute_observed<O: RunObserver>(
     config: &Config,
     resume: Option<RunState<'static>>,
     hooks: Hooks,
@@ -510,25 +569,29 @@ pub enum Start {
 
 /// [`execute_observed`] from any [`Start`]. The particle kind follows
 /// from the config: one species of unit smooth disks runs on the
-/// zero-sized [`Monodisperse`], species or rough disks on [`Mixture`].
-pub fn execute_start<O: Observer<Monodisperse> + Observer<Mixture>>(
+/// zero-sized [`Monodisperse`], species or rough disks on [`Mixture`];
+/// the dimension (`system.dimensions`) on [`Two`] or [`Three`].
+pub fn execute_start<O: RunObserver>(
     config: &Config,
     start: Start,
     hooks: Hooks,
     observer: &mut O,
 ) -> Result<RunResult, JobError> {
     crate::memory::check(config).map_err(|e| JobError::Memory(e.to_string()))?;
-    match crate::species::Table::of(config) {
-        None => drive(config, Monodisperse, None, start, hooks, observer),
-        Some(table) => {
-            let kind = table.mixture();
-            drive(config, kind, Some(&table), start, hooks, observer)
-        }
+    let table = crate::species::Table::of(config);
+    match (&table, config.system.three_d()) {
+        (None, false) => drive::<_, Two, _>(config, Monodisperse, None, start, hooks, observer),
+        (Some(t), false) => drive::<_, Two, _>(config, t.mixture(), Some(t), start, hooks, observer),
+        (None, true) => drive::<_, Three, _>(config, Monodisperse, None, start, hooks, observer),
+        (Some(t), true) => drive::<_, Three, _>(config, t.mixture(), Some(t), start, hooks, observer),
     }
 }
 
-/// The run on particle kind `K`.
-fn drive<K: RunKind, O: Observer<K>>(
+/// Why a 3D run cannot start from given positions and velocities yet.
+const START_FROM_SPHERES: &str = "a 3D run starts from its config's initial state or its own checkpoint (--resume): starting from another run's state or from a file (--from, --initial) takes disks (2D) only for now";
+
+/// The run on particle kind `K` in dimension `D`.
+fn drive<K: RunKind<D>, D: Dim, O: Observer<K, D>>(
     config: &Config,
     kind: K,
     table: Option<&crate::species::Table>,
@@ -539,17 +602,21 @@ fn drive<K: RunKind, O: Observer<K>>(
     let Resolved { params, q, qn } = config.resolve();
     let names = table.map(|t| t.names());
     let wall_start = Instant::now();
-    let fresh = |mut sim: Simulation<K>| {
+    let fresh = |mut sim: Simulation<K, D>| {
         sim.set_sample_interval(config.measure.sample_interval);
         // the yardstick of the collapse guard: Enskog's collision rate
         // of the initial state
-        let density = params.n as f64 / (params.width * params.height);
-        let omega = crate::validate::theory::enskog_frequency(density, params.wall_temperature);
+        let density = params.n as f64 / params.volume();
+        let omega = if D::THREE {
+            crate::validate::theory::enskog_frequency_3d(density, params.wall_temperature)
+        } else {
+            crate::validate::theory::enskog_frequency(density, params.wall_temperature)
+        };
         (sim, None, 1, 0.0, 0.0, Some(omega))
     };
     let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match start {
-        Start::Fresh => fresh(Simulation::with_kind(params.clone(), kind)?),
-        Start::From(states) => fresh(Simulation::from_disk_states(params.clone(), kind, &states)?),
+        Start::Fresh => fresh(Simulation::<K, D>::build(params.clone(), kind)?),
+        Start::From(states) => fresh(K::from_disk_states(params.clone(), kind, &states)?),
         Start::Resume(r) => {
             let r = *r;
             let engine = K::restore(r.engine).map_err(JobError::BadCheckpoint)?;
@@ -656,6 +723,7 @@ fn drive<K: RunKind, O: Observer<K>>(
         qn,
         width: params.width,
         height: params.height,
+        depth: params.depth.map(|d| d.length),
         gravity: params.gravity,
         restitution: params.restitution,
         pair_collisions: c.pair_collisions,

@@ -151,10 +151,20 @@ pub fn start_from(dir: &Path) -> Result<(Config, Vec<granconv_engine::DiskState>
 /// Checks that a run of `config` can start from the state of a run of `source`.
 pub fn check_same_system(config: &Config, source: &Config, dir: &Path) -> Result<(), Error> {
     let (a, b) = (&config.system, &source.system);
-    let differs = if a.n != b.n {
+    let opt = |v: Option<f64>| v.map_or("none".to_string(), |v| v.to_string());
+    let differs = if a.dimensions != b.dimensions {
+        Some(("system.dimensions", a.dimensions.to_string(), b.dimensions.to_string()))
+    } else if a.n != b.n {
         Some(("system.n", a.n.to_string(), b.n.to_string()))
-    } else if a.area_fraction != b.area_fraction {
-        Some(("system.area_fraction", a.area_fraction.to_string(), b.area_fraction.to_string()))
+    } else if a.area_fraction() != b.area_fraction() && !a.three_d() {
+        Some(("system.area_fraction", a.area_fraction().to_string(), b.area_fraction().to_string()))
+    } else if a.volume_fraction != b.volume_fraction {
+        Some(("system.volume_fraction", opt(a.volume_fraction), opt(b.volume_fraction)))
+    } else if config.depth() != source.depth() {
+        Some(("system.depth", opt(config.depth()), opt(source.depth())))
+    } else if config.walls.depth != source.walls.depth {
+        let w = |c: &Config| c.walls.depth.map_or("none".to_string(), |w| w.to_string());
+        Some(("walls.depth", w(config), w(source)))
     } else if a.aspect_ratio != b.aspect_ratio {
         Some(("system.aspect_ratio", a.aspect_ratio.to_string(), b.aspect_ratio.to_string()))
     } else if config.walls.sides != source.walls.sides {
@@ -421,7 +431,12 @@ pub fn write_results(dir: &mut OutputDir, result: &RunResult, no_plots: bool) ->
         .map_err(|e| Error::Failure(format!("cannot encode {FIELDS_NPZ}: {e}")))?;
     dir.write(FIELDS_NPZ, &npz)?;
     let species = m.species.as_ref().map(|sp| (names.as_slice(), sp));
-    dir.write(FIELDS_VTI, crate::io::vti::fields_vti(&m.fields, species, &comment).as_bytes())?;
+    let vti = match &m.volume {
+        // 3D: the fields on the 3D grid (the depth averages are in fields.npz)
+        Some(v) => crate::io::vti::volume_vti(v, &comment),
+        None => crate::io::vti::fields_vti(&m.fields, species, &comment),
+    };
+    dir.write(FIELDS_VTI, vti.as_bytes())?;
     dir.write(PROFILES_CSV, crate::io::csv::profiles_csv(&m.fields.profiles(), &comment).as_bytes())?;
     if let Some(sp) = &m.species {
         let rows = sp.profiles(&names);

@@ -26,8 +26,11 @@ pub struct Species {
     pub count: usize,
     /// Smallest and largest diameter (equal for one size).
     pub diameter: [f64; 2],
-    /// The mass of every disk of the species, or None: d² per disk.
+    /// The mass of every disk of the species, or None: d² per disk (d³
+    /// per sphere).
     pub mass: Option<f64>,
+    /// The dimension (2 or 3), the power of d in a grain's default mass.
+    pub dimensions: i32,
 }
 
 impl Species {
@@ -37,7 +40,7 @@ impl Species {
         (0..self.count).map(|k| if a == b { a } else { a + (b - a) * (k as f64 + 0.5) / self.count as f64 }).collect()
     }
     fn mass_of(&self, d: f64) -> f64 {
-        self.mass.unwrap_or(d * d)
+        self.mass.unwrap_or(d.powi(self.dimensions))
     }
     /// Mean diameter and mean mass of its disks.
     pub fn mean_diameter(&self) -> f64 {
@@ -88,7 +91,14 @@ impl Table {
         let species = given
             .into_iter()
             .zip(fractions.iter().zip(counts))
-            .map(|((name, _, diameter, mass), (&fraction, count))| Species { name, fraction, count, diameter, mass })
+            .map(|((name, _, diameter, mass), (&fraction, count))| Species {
+                name,
+                fraction,
+                count,
+                diameter,
+                mass,
+                dimensions: if config.system.three_d() { 3 } else { 2 },
+            })
             .collect::<Vec<_>>();
         let roughness = c.rough().then(|| Roughness {
             tangential: c.tangential(),
@@ -125,6 +135,21 @@ impl Table {
                     s.count as f64 * (std::f64::consts::PI * a * a / 4.0)
                 } else {
                     s.diameters().iter().map(|d| std::f64::consts::PI * d * d / 4.0).sum()
+                }
+            })
+            .sum()
+    }
+
+    /// Σ π d³ / 6 over every sphere.
+    pub fn particle_volume(&self) -> f64 {
+        self.species
+            .iter()
+            .map(|s| {
+                let [a, b] = s.diameter;
+                if a == b {
+                    s.count as f64 * (std::f64::consts::PI * a * a * a / 6.0)
+                } else {
+                    s.diameters().iter().map(|d| std::f64::consts::PI * d * d * d / 6.0).sum()
                 }
             })
             .sum()

@@ -3,7 +3,7 @@
 //! run's results do not depend on it.
 
 use granconv::Config;
-use granconv::engine::{Observer, ParticleKind, Simulation, Wall};
+use granconv::engine::{Dim, Observer, ParticleKind, Simulation, Wall};
 use granconv::run::{Hooks, execute_observed, execute_with};
 
 #[derive(Default)]
@@ -14,9 +14,9 @@ struct Tally {
     last_sample_time: f64,
 }
 
-// generic over the particle kind: the same observer sees any run
-impl<K: ParticleKind> Observer<K> for Tally {
-    fn sample(&mut self, _: &Simulation<K>, time: f64) {
+// generic over the particle kind and the dimension: the same observer sees any run
+impl<K: ParticleKind, D: Dim> Observer<K, D> for Tally {
+    fn sample(&mut self, _: &Simulation<K, D>, time: f64) {
         assert!(time > self.last_sample_time, "samples come in time order");
         self.last_sample_time = time;
         self.samples += 1;
@@ -27,7 +27,7 @@ impl<K: ParticleKind> Observer<K> for Tally {
             self.bottom_hits += 1;
         }
     }
-    fn end_window(&mut self, _: &Simulation<K>) {
+    fn end_window(&mut self, _: &Simulation<K, D>) {
         self.windows += 1;
     }
 }

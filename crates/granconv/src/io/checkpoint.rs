@@ -13,8 +13,10 @@ use std::path::Path;
 const MAGIC: &[u8; 8] = b"GRANCKPT";
 /// Bump when RunState changes shape (3: the engine's ground state holds its
 /// per-disk arrays as one set, granconv-engine 0.1; 4: the set holds the
-/// spins of rough disks; 5: the roll series keeps J(x) of every block).
-pub const FORMAT_VERSION: u32 = 5;
+/// spins of rough disks; 5: the roll series keeps J(x) of every block; 6:
+/// 3D runs, the saved engine names its dimension and the samplers hold the
+/// depth's sums).
+pub const FORMAT_VERSION: u32 = 6;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 #[derive(Debug, thiserror::Error)]

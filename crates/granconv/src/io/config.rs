@@ -78,17 +78,70 @@ pub struct SystemConfig {
     /// Number of disks.
     #[serde(deserialize_with = "integer::signed")]
     pub n: i64,
-    /// N π σ² / (4 W L).
-    pub area_fraction: f64,
+    /// N π σ² / (4 W L), disks only (a 3D box takes `volume_fraction`).
+    /// Absent is the default, 0.18, written out in 2D by
+    /// [`Config::from_toml`]; given in 3D it is refused (it would be
+    /// ignored).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area_fraction: Option<f64>,
     /// Width / height.
     pub aspect_ratio: f64,
     /// Fr = m g L / T_base; 0 turns gravity off.
     pub froude: f64,
+    /// 2 (disks, the default) or 3 (spheres in a W × L × D box).
+    #[serde(deserialize_with = "integer::signed", skip_serializing_if = "is_two")]
+    pub dimensions: i64,
+    /// 3D: the depth D in σ (give this or `depth_ratio`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub depth: Option<f64>,
+    /// 3D: the depth as D / L (give this or `depth`; 1 with
+    /// `aspect_ratio = 1` is a cube).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub depth_ratio: Option<f64>,
+    /// 3D: N π σ³ / (6 W L D) (default 0.12 = ⅔ · 0.18: the paper's disks
+    /// as spheres, a layer one σ deep with the disks' coverage).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub volume_fraction: Option<f64>,
+}
+
+/// The area fraction of the paper's box (the default in 2D).
+pub const DEFAULT_AREA_FRACTION: f64 = 0.18;
+/// The volume fraction of a 3D box unless given: ⅔ of the default area
+/// fraction, the packing of a layer of spheres one σ deep whose disks'
+/// coverage is the paper's.
+pub const DEFAULT_VOLUME_FRACTION: f64 = 0.12;
+
+fn is_two(d: &i64) -> bool {
+    *d == 2
 }
 
 impl Default for SystemConfig {
     fn default() -> Self {
-        SystemConfig { n: 2300, area_fraction: 0.18, aspect_ratio: 1.0, froude: 0.1 }
+        SystemConfig {
+            n: 2300,
+            area_fraction: None,
+            aspect_ratio: 1.0,
+            froude: 0.1,
+            dimensions: 2,
+            depth: None,
+            depth_ratio: None,
+            volume_fraction: None,
+        }
+    }
+}
+
+impl SystemConfig {
+    /// Whether the box is three-dimensional (spheres).
+    pub fn three_d(&self) -> bool {
+        self.dimensions == 3
+    }
+    /// The area fraction of a 2D box.
+    pub fn area_fraction(&self) -> f64 {
+        self.area_fraction.unwrap_or(DEFAULT_AREA_FRACTION)
+    }
+    /// The volume fraction of a 3D box.
+    pub fn volume_fraction(&self) -> f64 {
+        self.volume_fraction.unwrap_or(DEFAULT_VOLUME_FRACTION)
     }
 }
 
@@ -98,6 +151,9 @@ pub struct WallsConfig {
     pub bottom: WallKind,
     pub top: WallKind,
     pub sides: SideWalls,
+    /// 3D: the walls at z = 0 and z = D, elastic (the default) or periodic.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub depth: Option<SideWalls>,
     /// Temperature of the thermal walls (and of the initial velocities).
     pub temperature: f64,
     /// The vibrating base (`bottom = "vibrating"` only): amplitude A in σ
@@ -144,6 +200,7 @@ impl Default for WallsConfig {
             bottom: WallKind::Thermal,
             top: WallKind::Elastic,
             sides: SideWalls::Elastic,
+            depth: None,
             temperature: 1.0,
             amplitude: None,
             frequency: None,
@@ -330,19 +387,23 @@ impl MeasureConfig {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields, default)]
 pub struct EngineConfig {
     /// Half-side of the square neighbour shells in σ: a speed knob only, the
-    /// trajectory does not depend on it beyond round-off.
-    pub shell: f64,
+    /// trajectory does not depend on it beyond round-off. Absent from a
+    /// file is the dimension's default, written out: 0.6 for disks, 0.3
+    /// for spheres (docs/spheres.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shell: Option<f64>,
 }
 
-impl Default for EngineConfig {
-    fn default() -> Self {
-        EngineConfig { shell: 0.6 }
-    }
-}
+/// The neighbour shells' half-side for disks unless given.
+pub const DEFAULT_SHELL: f64 = 0.6;
+/// The neighbour shells' half-side for spheres unless given (the fastest
+/// of 0.15, 0.3, 0.6 on a quasi-2D box of 2000 spheres at φ = 0.12,
+/// docs/spheres.md).
+pub const DEFAULT_SPHERE_SHELL: f64 = 0.3;
 
 /// A configuration problem, with where it comes from.
 #[derive(Debug, Clone, PartialEq)]
@@ -433,6 +494,13 @@ impl Config {
             c.inertia = Some(c.inertia.unwrap_or(0.5));
             c.spin_at_walls = Some(c.spin_at_walls.unwrap_or_default());
         }
+        self.engine.shell = Some(self.shell());
+        if self.system.three_d() {
+            self.system.volume_fraction = Some(self.system.volume_fraction());
+            self.walls.depth = Some(self.walls.depth.unwrap_or(SideWalls::Elastic));
+        } else {
+            self.system.area_fraction = Some(self.system.area_fraction());
+        }
         if let Some(plate) = self.walls.plate() {
             let w = &mut self.walls;
             w.waveform = Some(plate.waveform);
@@ -510,13 +578,39 @@ impl Config {
     }
 
     /// Height of the box: N π / 4 = φ W L with W = aspect · L (for a
-    /// mixture, N π ⟨d²⟩ / 4 = φ W L with the disks' own diameters).
+    /// mixture, N π ⟨d²⟩ / 4 = φ W L with the disks' own diameters). In 3D,
+    /// N π / 6 = φ W L D (Σ π d³ / 6 for a mixture), with D given in σ or
+    /// as D / L.
     pub fn height(&self) -> f64 {
         let s = &self.system;
-        match crate::species::Table::of(self) {
-            None => (s.n as f64 * std::f64::consts::PI / (4.0 * s.area_fraction * s.aspect_ratio)).sqrt(),
-            Some(t) => (t.disk_area() / (s.area_fraction * s.aspect_ratio)).sqrt(),
+        let table = crate::species::Table::of(self);
+        if s.three_d() {
+            let volume = table.map_or(s.n as f64 * std::f64::consts::PI / 6.0, |t| t.particle_volume());
+            let base = volume / (s.volume_fraction() * s.aspect_ratio);
+            return match (s.depth, s.depth_ratio) {
+                (Some(d), _) => (base / d).sqrt(),
+                (None, Some(r)) => (base / r).cbrt(),
+                // validated: one of the two is given
+                (None, None) => f64::NAN,
+            };
         }
+        match table {
+            None => (s.n as f64 * std::f64::consts::PI / (4.0 * s.area_fraction() * s.aspect_ratio)).sqrt(),
+            Some(t) => (t.disk_area() / (s.area_fraction() * s.aspect_ratio)).sqrt(),
+        }
+    }
+
+    /// The neighbour shells' half-side: the given one, or the dimension's
+    /// default.
+    pub fn shell(&self) -> f64 {
+        let default = if self.system.three_d() { DEFAULT_SPHERE_SHELL } else { DEFAULT_SHELL };
+        self.engine.shell.unwrap_or(default)
+    }
+
+    /// The depth D of a 3D box (None in 2D).
+    pub fn depth(&self) -> Option<f64> {
+        let s = &self.system;
+        s.three_d().then(|| s.depth.unwrap_or_else(|| s.depth_ratio.unwrap_or(f64::NAN) * self.height()))
     }
 
     pub fn width(&self) -> f64 {
@@ -537,10 +631,13 @@ impl Config {
             sides: self.walls.sides,
             wall_temperature: self.walls.temperature,
             pair_collisions: self.collisions.pairs,
-            shell: self.engine.shell,
+            shell: self.shell(),
             seed: self.run.seed,
             tc: self.collisions.tc,
-            depth: None,
+            depth: self.depth().map(|length| crate::engine::DepthBox {
+                length,
+                walls: self.walls.depth.unwrap_or(SideWalls::Elastic),
+            }),
             periodic_y: false,
         };
         Resolved { params, q, qn }
@@ -559,13 +656,31 @@ impl Config {
         if s.n > 200_000_000 {
             return bad("system.n", format!("is too large for one machine (got {}, at most 200000000)", s.n));
         }
-        finite("system.area_fraction", s.area_fraction)?;
-        // 0.9069 is the close packing of disks: nothing denser exists
-        if !(s.area_fraction > 0.0 && s.area_fraction < 0.9069) {
-            return bad(
-                "system.area_fraction",
-                format!("must be in (0, 0.9069), the close-packing limit (got {})", s.area_fraction),
-            );
+        if s.dimensions != 2 && s.dimensions != 3 {
+            return bad("system.dimensions", format!("must be 2 (disks) or 3 (spheres) (got {})", s.dimensions));
+        }
+        self.validate_dimensions()?;
+        if s.three_d() {
+            let phi = s.volume_fraction();
+            finite("system.volume_fraction", phi)?;
+            // π/(3√2) = 0.7405 is the close packing of spheres; the spheres
+            // start on a simple cubic lattice, which holds at most π/6
+            if !(phi > 0.0 && phi < 0.7405) {
+                return bad(
+                    "system.volume_fraction",
+                    format!("must be in (0, 0.7405), the close-packing limit of spheres (got {phi})"),
+                );
+            }
+        } else {
+            let a = s.area_fraction();
+            finite("system.area_fraction", a)?;
+            // 0.9069 is the close packing of disks: nothing denser exists
+            if !(a > 0.0 && a < 0.9069) {
+                return bad(
+                    "system.area_fraction",
+                    format!("must be in (0, 0.9069), the close-packing limit (got {a})"),
+                );
+            }
         }
         finite("system.aspect_ratio", s.aspect_ratio)?;
         if s.aspect_ratio <= 0.0 {
@@ -655,9 +770,10 @@ impl Config {
                 format!("must be 0 (no snapshots) or positive (got {})", m.snapshot_every),
             );
         }
-        finite("engine.shell", self.engine.shell)?;
-        if !(self.engine.shell >= 0.05 && self.engine.shell <= 10.0) {
-            return bad("engine.shell", format!("must be in [0.05, 10] σ (got {})", self.engine.shell));
+        let shell = self.shell();
+        finite("engine.shell", shell)?;
+        if !(0.05..=10.0).contains(&shell) {
+            return bad("engine.shell", format!("must be in [0.05, 10] σ (got {shell})"));
         }
         // the box must hold a disk, and a periodic channel at least three
         // shell cells across so that every pair has one nearest image
@@ -678,12 +794,30 @@ impl Config {
                 ),
             );
         }
-        if self.walls.sides == SideWalls::Periodic && w < 3.0 * (largest + 2.0 * self.engine.shell) {
+        if let Some(d) = self.depth() {
+            let key = if self.system.depth.is_some() { "system.depth" } else { "system.depth_ratio" };
+            if d < largest {
+                return bad(
+                    key,
+                    format!("gives a depth of {d:.3} σ, which cannot hold a sphere of diameter {largest}"),
+                );
+            }
+            let cells = 3.0 * (largest + 2.0 * shell);
+            if self.walls.depth == Some(SideWalls::Periodic) && d < cells {
+                return bad(
+                    "walls.depth",
+                    format!(
+                        "a periodic depth needs a box at least {cells:.2} deep (3 neighbour cells), this one is {d:.3}: raise {key} or make the depth walls elastic"
+                    ),
+                );
+            }
+        }
+        if self.walls.sides == SideWalls::Periodic && w < 3.0 * (largest + 2.0 * shell) {
             return bad(
                 "walls.sides",
                 format!(
                     "periodic sides need a box at least {:.2} wide (3 neighbour cells), this one is {w:.3}: raise system.n or system.aspect_ratio",
-                    3.0 * (largest + 2.0 * self.engine.shell)
+                    3.0 * (largest + 2.0 * shell)
                 ),
             );
         }
@@ -692,6 +826,59 @@ impl Config {
 }
 
 impl Config {
+    /// The keys of the dimension: a 3D key with `dimensions = 2` and the
+    /// disks' packing in 3D are refused (each would be ignored), and a 3D
+    /// box has one depth.
+    fn validate_dimensions(&self) -> Result<(), ConfigError> {
+        let bad = |key: &str, message: String| Err(ConfigError { origin: String::new(), key: key.into(), message });
+        let s = &self.system;
+        if !s.three_d() {
+            for (key, given) in [
+                ("system.depth", s.depth.is_some()),
+                ("system.depth_ratio", s.depth_ratio.is_some()),
+                ("system.volume_fraction", s.volume_fraction.is_some()),
+                ("walls.depth", self.walls.depth.is_some()),
+            ] {
+                if given {
+                    return bad(key, "is a key of a 3D box: set system.dimensions = 3, or remove it".into());
+                }
+            }
+            return Ok(());
+        }
+        if s.area_fraction.is_some() {
+            return bad(
+                "system.area_fraction",
+                "is the packing of disks: a 3D box takes system.volume_fraction (N π σ³ / 6 W L D)".into(),
+            );
+        }
+        match (s.depth, s.depth_ratio) {
+            (Some(_), Some(_)) => {
+                return bad("system.depth", "give one of system.depth and system.depth_ratio, not both".into());
+            }
+            (None, None) => {
+                return bad(
+                    "system.depth",
+                    "a 3D box needs its depth: system.depth (in σ, e.g. 5 for a quasi-2D container) or system.depth_ratio (D / L, 1 for a cube)".into(),
+                );
+            }
+            (Some(d), None) if !(d.is_finite() && d > 0.0) => {
+                return bad("system.depth", format!("must be a positive number of σ (got {d})"));
+            }
+            (None, Some(r)) if !(r.is_finite() && r > 0.0) => {
+                return bad("system.depth_ratio", format!("must be positive (got {r})"));
+            }
+            _ => {}
+        }
+        if self.collisions.rough() {
+            return bad(
+                "collisions.tangential",
+                "rough spheres (a 3-vector spin) are not built yet: 3D runs take smooth spheres (tangential = -1)"
+                    .into(),
+            );
+        }
+        Ok(())
+    }
+
     /// The vibrating base's keys: present exactly when the bottom vibrates,
     /// each in its range, and a plate that leaves the disks room.
     fn validate_plate(&self) -> Result<(), ConfigError> {
@@ -807,9 +994,14 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("system.area_fraction", "N π σ² / (4 W L)"),
     ("system.aspect_ratio", "W / L"),
     ("system.froude", "Fr = m g L / T_base; 0 = no gravity"),
+    ("system.dimensions", "2 (disks) | 3 (spheres, W × L × D)"),
+    ("system.depth", "3D: D in σ (or depth_ratio = D / L)"),
+    ("system.depth_ratio", "3D: D / L (or depth in σ)"),
+    ("system.volume_fraction", "3D: N π σ³ / (6 W L D)"),
     ("walls.bottom", "thermal | elastic | vibrating"),
     ("walls.top", "elastic | thermal"),
     ("walls.sides", "elastic | periodic"),
+    ("walls.depth", "3D: the walls at z = 0, D: elastic | periodic"),
     ("walls.temperature", "of the thermal walls and the initial Maxwellian"),
     ("walls.amplitude", "vibrating base: A in σ (the plate moves in [0, 2A])"),
     ("walls.frequency", "vibrating base: f per unit time, ω = 2πf"),

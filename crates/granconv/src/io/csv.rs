@@ -10,7 +10,19 @@ fn value(v: f64) -> String {
     if v.is_finite() { format!("{v}") } else { String::new() }
 }
 
+/// profiles.csv; a 3D run's (averaged over the depth) has the volume
+/// fraction and T_z: `height,density,volume_fraction,T_x,T_y,T_z,T,ux,uy`.
 pub fn profiles_csv(rows: &[ProfileRow], comment: &str) -> String {
+    if rows.iter().any(|r| r.temperature_z.is_some()) {
+        let mut s = format!("# {comment}\nheight,density,volume_fraction,T_x,T_y,T_z,T,ux,uy\n");
+        for r in rows {
+            let tz = r.temperature_z.unwrap_or(f64::NAN);
+            let fields =
+                [r.height, r.density, r.area_fraction, r.temperature_x, r.temperature_y, tz, r.temperature, r.ux, r.uy];
+            let _ = writeln!(s, "{}", fields.map(value).join(","));
+        }
+        return s;
+    }
     let mut s = format!("# {comment}\nheight,density,area_fraction,T_x,T_y,T,ux,uy\n");
     for r in rows {
         let fields =

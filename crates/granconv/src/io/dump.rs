@@ -1,15 +1,16 @@
 //! Particle snapshots as LAMMPS dump text, which OVITO, VMD, MDAnalysis and
-//! ASE read: one frame per snapshot, z = 0 in a thin periodic z box, the
+//! ASE read: one frame per snapshot, z = 0 in a thin periodic z box for
+//! disks (z and v_z in the box [0, D) for spheres), the
 //! disk number of the initial state as the id, the pair collision count as
 //! the timestep.
 
-use crate::engine::{ParticleKind, Simulation};
+use crate::engine::{Dim, ParticleKind, Simulation};
 use crate::io::frame::Frame;
 use std::io::Write;
 
 /// One frame of a monodisperse simulation with every bit of the numbers
 /// (Rust's shortest round-trip form).
-pub fn write_frame<K: ParticleKind>(out: &mut impl Write, sim: &Simulation<K>) -> std::io::Result<()> {
+pub fn write_frame<K: ParticleKind, D: Dim>(out: &mut impl Write, sim: &Simulation<K, D>) -> std::io::Result<()> {
     write(out, &Frame::of(sim, None), false)
 }
 
@@ -26,15 +27,31 @@ pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Resu
         writeln!(out, "ITEM: PLATE POSITION\n{y}")?;
     }
     writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", frame.disks.len())?;
-    writeln!(out, "ITEM: BOX BOUNDS {x_bounds} ff pp\n0 {}\n0 {}\n-0.5 0.5", frame.width, frame.height)?;
+    match frame.depth {
+        // disks: z = 0 in a thin periodic z box
+        None => writeln!(out, "ITEM: BOX BOUNDS {x_bounds} ff pp\n0 {}\n0 {}\n-0.5 0.5", frame.width, frame.height)?,
+        Some((d, periodic)) => {
+            let z_bounds = if periodic { "pp" } else { "ff" };
+            writeln!(out, "ITEM: BOX BOUNDS {x_bounds} ff {z_bounds}\n0 {}\n0 {}\n0 {d}", frame.width, frame.height)?
+        }
+    }
+    // each particle's z and v_z: the literal 0 for disks, the numbers in 3D
+    let depth = |id: usize| -> (String, String) {
+        match frame.depth_states.get(id) {
+            None => ("0".into(), "0".into()),
+            Some(&(z, vz)) if single => ((z as f32).to_string(), (vz as f32).to_string()),
+            Some(&(z, vz)) => (z.to_string(), vz.to_string()),
+        }
+    };
     match &frame.grains {
         None => {
             writeln!(out, "ITEM: ATOMS id type x y z vx vy vz radius")?;
             for (id, s) in frame.disks.iter().enumerate() {
+                let (z, vz) = depth(id);
                 if single {
                     writeln!(
                         out,
-                        "{} 1 {} {} 0 {} {} 0 0.5",
+                        "{} 1 {} {} {z} {} {} {vz} 0.5",
                         id + 1,
                         s.x as f32,
                         s.y as f32,
@@ -42,7 +59,7 @@ pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Resu
                         s.vy as f32
                     )?;
                 } else {
-                    writeln!(out, "{} 1 {} {} 0 {} {} 0 0.5", id + 1, s.x, s.y, s.vx, s.vy)?;
+                    writeln!(out, "{} 1 {} {} {z} {} {} {vz} 0.5", id + 1, s.x, s.y, s.vx, s.vy)?;
                 }
             }
         }
@@ -51,10 +68,11 @@ pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Resu
             writeln!(out, "ITEM: ATOMS id type x y z vx vy vz radius mass{spin}")?;
             for (id, s) in frame.disks.iter().enumerate() {
                 let (ty, r, m) = (g.species[id] + 1, 0.5 * g.diameter[id], g.mass[id]);
+                let (z, vz) = depth(id);
                 if single {
                     write!(
                         out,
-                        "{} {ty} {} {} 0 {} {} 0 {} {}",
+                        "{} {ty} {} {} {z} {} {} {vz} {} {}",
                         id + 1,
                         s.x as f32,
                         s.y as f32,
@@ -64,7 +82,7 @@ pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Resu
                         m as f32
                     )?;
                 } else {
-                    write!(out, "{} {ty} {} {} 0 {} {} 0 {r} {m}", id + 1, s.x, s.y, s.vx, s.vy)?;
+                    write!(out, "{} {ty} {} {} {z} {} {} {vz} {r} {m}", id + 1, s.x, s.y, s.vx, s.vy)?;
                 }
                 match &g.spin {
                     Some((w, _)) if single => writeln!(out, " {}", w[id] as f32)?,

@@ -3,7 +3,7 @@
 //! it: the writers need not know the engine's particle kind.
 
 use crate::boundary::{HorizontalWall, SideWalls};
-use crate::engine::{DiskState, ParticleKind, Simulation};
+use crate::engine::{Dim, DiskState, ParticleKind, Simulation};
 
 /// The disks' sizes, masses, species and spins (mixtures and rough disks).
 #[derive(Clone, Debug, PartialEq)]
@@ -29,6 +29,10 @@ pub struct Frame {
     pub plate_position: Option<f64>,
     /// Disk k is id k.
     pub disks: Vec<DiskState>,
+    /// 3D: the box's depth D and whether z is periodic (None in 2D).
+    pub depth: Option<(f64, bool)>,
+    /// 3D: each sphere's (z, v_z), z in [0, D) (empty in 2D).
+    pub depth_states: Vec<(f64, f64)>,
     /// None: one species of unit smooth disks.
     pub grains: Option<Grains>,
 }
@@ -36,7 +40,7 @@ pub struct Frame {
 impl Frame {
     /// The simulation now; `names`: the species' names for a kind with
     /// per-disk data (None for the monodisperse kind).
-    pub fn of<K: ParticleKind>(sim: &Simulation<K>, names: Option<&[String]>) -> Frame {
+    pub fn of<K: ParticleKind, D: Dim>(sim: &Simulation<K, D>, names: Option<&[String]>) -> Frame {
         let p = sim.params();
         let t = sim.time();
         let mut order: Vec<(u32, usize)> = (0..sim.n()).map(|i| (sim.disk_id(i), i)).collect();
@@ -67,6 +71,8 @@ impl Frame {
                 _ => None,
             },
             disks: order.iter().map(|&(_, i)| sim.state_at(i, t)).collect(),
+            depth: p.depth.map(|d| (d.length, d.walls == SideWalls::Periodic)),
+            depth_states: if D::THREE { order.iter().map(|&(_, i)| sim.depth_at(i, t)).collect() } else { Vec::new() },
             grains,
         }
     }

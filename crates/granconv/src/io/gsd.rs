@@ -19,7 +19,7 @@
 //! after them, then the header is rewritten to point to those: a file cut
 //! short between two frames still reads as the frames before.
 
-use crate::engine::{DiskState, ParticleKind, Simulation};
+use crate::engine::{Dim, DiskState, ParticleKind, Simulation};
 use crate::io::frame::{Frame, Grains};
 use std::io::{Read, Seek, SeekFrom, Write};
 use std::path::Path;
@@ -104,7 +104,7 @@ impl GsdWriter {
     }
 
     /// Appends the simulation's current state as a frame.
-    pub fn frame<K: ParticleKind>(&mut self, sim: &Simulation<K>) -> std::io::Result<()> {
+    pub fn frame<K: ParticleKind, D: Dim>(&mut self, sim: &Simulation<K, D>) -> std::io::Result<()> {
         self.write(&Frame::of(sim, None))
     }
 
@@ -112,19 +112,23 @@ impl GsdWriter {
     pub fn write(&mut self, frame: &Frame) -> std::io::Result<()> {
         let n = frame.disks.len();
         let (cx, cy) = (0.5 * frame.width, 0.5 * frame.height);
+        // HOOMD's box: Lz = 1 for disks (z = 0), the depth for spheres
+        let (lz, dimensions) = frame.depth.map_or((1.0, 2u8), |(d, _)| (d, 3));
         let mut position = Vec::with_capacity(12 * n);
         let mut velocity = Vec::with_capacity(12 * n);
-        for s in &frame.disks {
-            for v in [(s.x - cx) as f32, (s.y - cy) as f32, 0.0] {
+        for (k, s) in frame.disks.iter().enumerate() {
+            let (z, vz) = frame.depth_states.get(k).map_or((0.0, 0.0), |&(z, vz)| ((z - 0.5 * lz) as f32, vz as f32));
+            for v in [(s.x - cx) as f32, (s.y - cy) as f32, z] {
                 position.extend_from_slice(&v.to_le_bytes());
             }
-            for v in [s.vx as f32, s.vy as f32, 0.0] {
+            for v in [s.vx as f32, s.vy as f32, vz] {
                 velocity.extend_from_slice(&v.to_le_bytes());
             }
         }
         let floats = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
         let as_f32 = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
         let (diameters, typeid, mut types) = match &frame.grains {
+            None if dimensions == 3 => (vec![1.0f32; n], vec![0u8; 4 * n], b"sphere".to_vec()),
             None => (vec![1.0f32; n], vec![0u8; 4 * n], b"disk".to_vec()),
             Some(g) => (
                 as_f32(&g.diameter),
@@ -155,8 +159,8 @@ impl GsdWriter {
         let step = frame.pair_collisions;
         let mut chunks: Vec<(usize, u64, u32, u8, Vec<u8>)> = vec![
             (0, 1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()),
-            (1, 1, 1, TYPE_UINT8, vec![2]),
-            (2, 6, 1, TYPE_FLOAT, floats(&[frame.width as f32, frame.height as f32, 1.0, 0.0, 0.0, 0.0])),
+            (1, 1, 1, TYPE_UINT8, vec![dimensions]),
+            (2, 6, 1, TYPE_FLOAT, floats(&[frame.width as f32, frame.height as f32, lz as f32, 0.0, 0.0, 0.0])),
             (3, 1, 1, TYPE_UINT32, (n as u32).to_le_bytes().to_vec()),
             (4, n as u64, 3, TYPE_FLOAT, position),
             (5, n as u64, 3, TYPE_FLOAT, velocity),

@@ -30,7 +30,9 @@ pub fn fields_npz(
     npz.add_array("x", &Array1::from(x))?;
     npz.add_array("y", &Array1::from(y))?;
     npz.add_array("density", &grid_array(f, &f.number_density))?;
-    npz.add_array("area_fraction", &grid_array(f, &f.area_fraction))?;
+    // the packing fraction: of the area (disks) or the volume (spheres)
+    let packing = if f.temperature_z.is_empty() { "area_fraction" } else { "volume_fraction" };
+    npz.add_array(packing, &grid_array(f, &f.area_fraction))?;
     npz.add_array("ux", &grid_array(f, &f.ux))?;
     npz.add_array("uy", &grid_array(f, &f.uy))?;
     let flux = |u: &[f64]| -> Vec<f64> { u.iter().zip(&f.mass_density).map(|(u, n)| u * n).collect() };
@@ -39,6 +41,10 @@ pub fn fields_npz(
     npz.add_array("temperature", &grid_array(f, &f.temperature))?;
     npz.add_array("temperature_x", &grid_array(f, &f.temperature_x))?;
     npz.add_array("temperature_y", &grid_array(f, &f.temperature_y))?;
+    if !f.temperature_z.is_empty() {
+        // 3D: the depth's component
+        npz.add_array("temperature_z", &grid_array(f, &f.temperature_z))?;
+    }
     npz.add_array("window_time", &Array1::from(m.windows.iter().map(|w| w.time).collect::<Vec<f64>>()))?;
     npz.add_array("window_ux", &windows_array(f, &m.window_ux))?;
     npz.add_array("window_uy", &windows_array(f, &m.window_uy))?;
@@ -71,6 +77,19 @@ pub fn fields_npz(
             npz.add_array(format!("temperature_{name}"), &grid_array(f, &s.temperature))?;
             npz.add_array(format!("rotational_temperature_{name}"), &grid_array(f, &s.rotational_temperature))?;
         }
+    }
+    if let Some(v) = &m.volume {
+        // 3D: the fields on the 3D grid, indexed [z, y, x]
+        let cube = |values: &[f64]| {
+            Array3::from_shape_vec((v.nz, v.ny, v.nx), values.to_vec()).expect("one value per cell of the 3D grid")
+        };
+        let layers: Vec<f64> = (0..v.nz).map(|l| (l as f64 + 0.5) * v.spacing[2]).collect();
+        npz.add_array("z_3d", &Array1::from(layers))?;
+        npz.add_array("density_3d", &cube(&v.number_density))?;
+        npz.add_array("ux_3d", &cube(&v.ux))?;
+        npz.add_array("uy_3d", &cube(&v.uy))?;
+        npz.add_array("uz_3d", &cube(&v.uz))?;
+        npz.add_array("temperature_3d", &cube(&v.temperature))?;
     }
     npz.add_array("metadata_json", &Array1::from(metadata_json.as_bytes().to_vec()))?;
     Ok(npz.finish()?.into_inner())
@@ -108,7 +127,7 @@ pub fn read_fields(path: &std::path::Path, width: f64, height: f64) -> Result<St
     let field = Field {
         grid,
         mean_count: number_density.iter().map(|n| n * area).collect(),
-        area_fraction: flat(grid2("area_fraction")?),
+        area_fraction: flat(grid2("area_fraction").or_else(|_| grid2("volume_fraction"))?),
         mass_density: match grid2("mass_density") {
             Ok(a) => flat(a),
             Err(_) => number_density.clone(),
@@ -117,6 +136,7 @@ pub fn read_fields(path: &std::path::Path, width: f64, height: f64) -> Result<St
         uy: flat(grid2("uy")?),
         temperature_x: flat(grid2("temperature_x")?),
         temperature_y: flat(grid2("temperature_y")?),
+        temperature_z: grid2("temperature_z").map(flat).unwrap_or_default(),
         temperature: flat(grid2("temperature")?),
         number_density,
     };

@@ -4,6 +4,7 @@
 
 use crate::observe::fields::Field;
 use crate::observe::species::SpeciesMeasurements;
+use crate::observe::volume::VolumeField;
 use std::fmt::Write;
 
 fn finite(v: f64) -> f64 {
@@ -60,6 +61,39 @@ pub fn fields_vti(f: &Field, species: Option<(&[String], &SpeciesMeasurements)>,
     };
     vector(&mut s, "velocity", &|_| 1.0);
     vector(&mut s, "mass_flux", &|c| f.mass_density[c]);
+    let _ = writeln!(s, "      </CellData>");
+    let _ = writeln!(s, "    </Piece>");
+    let _ = writeln!(s, "  </ImageData>");
+    let _ = writeln!(s, "</VTKFile>");
+    s
+}
+
+/// A 3D run's fields.vti: the fields on the 3D grid (x fastest, then y,
+/// then z), the image ParaView opens as a volume.
+pub fn volume_vti(v: &VolumeField, comment: &str) -> String {
+    let (nx, ny, nz) = (v.nx, v.ny, v.nz);
+    let mut s = String::new();
+    let _ = writeln!(s, "<?xml version=\"1.0\"?>");
+    let _ = writeln!(s, "<!-- {} -->", comment.replace("--", "- -"));
+    let _ = writeln!(s, "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\">");
+    let [dx, dy, dz] = v.spacing;
+    let _ =
+        writeln!(s, "  <ImageData WholeExtent=\"0 {nx} 0 {ny} 0 {nz}\" Origin=\"0 0 0\" Spacing=\"{dx} {dy} {dz}\">");
+    let _ = writeln!(s, "    <Piece Extent=\"0 {nx} 0 {ny} 0 {nz}\">");
+    let _ = writeln!(s, "      <CellData Scalars=\"density\" Vectors=\"velocity\">");
+    for (name, values) in [("density", &v.number_density), ("temperature", &v.temperature), ("count", &v.mean_count)] {
+        let _ = write!(s, "        <DataArray type=\"Float64\" Name=\"{name}\" format=\"ascii\">");
+        for x in values.iter() {
+            let _ = write!(s, " {}", finite(*x));
+        }
+        let _ = writeln!(s, " </DataArray>");
+    }
+    let _ =
+        write!(s, "        <DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">");
+    for c in 0..v.ux.len() {
+        let _ = write!(s, " {} {} {}", finite(v.ux[c]), finite(v.uy[c]), finite(v.uz[c]));
+    }
+    let _ = writeln!(s, " </DataArray>");
     let _ = writeln!(s, "      </CellData>");
     let _ = writeln!(s, "    </Piece>");
     let _ = writeln!(s, "  </ImageData>");

@@ -17,7 +17,8 @@ use super::grid::Grid;
 use super::rolls::RollSeries;
 use super::species::SpeciesSampler;
 use super::stats::block_mean_error;
-use crate::engine::{Counters, Observer, ParticleKind, Simulation};
+use super::volume::{VolumeField, VolumeSums};
+use crate::engine::{Counters, Dim, Observer, ParticleKind, Simulation};
 use serde::{Deserialize, Serialize};
 
 /// One cell's sums: the count, Σ v and Σ v² (Σ m v, Σ m v² for a
@@ -209,6 +210,9 @@ pub struct Field {
     pub uy: Vec<f64>,
     pub temperature_x: Vec<f64>,
     pub temperature_y: Vec<f64>,
+    /// 3D: the depth's component (empty in 2D).
+    pub temperature_z: Vec<f64>,
+    /// The mean over the components: (T_x + T_y)/2, (T_x + T_y + T_z)/3.
     pub temperature: Vec<f64>,
 }
 
@@ -222,6 +226,9 @@ pub struct ProfileRow {
     pub temperature_x: f64,
     #[serde(rename = "T_y")]
     pub temperature_y: f64,
+    /// 3D only.
+    #[serde(rename = "T_z", skip_serializing_if = "Option::is_none")]
+    pub temperature_z: Option<f64>,
     #[serde(rename = "T")]
     pub temperature: f64,
     pub ux: f64,
@@ -250,13 +257,18 @@ impl Field {
                     }
                 };
                 let (tx, ty) = (weighted(&self.temperature_x), weighted(&self.temperature_y));
+                let tz = (!self.temperature_z.is_empty()).then(|| weighted(&self.temperature_z));
                 ProfileRow {
                     height: (j as f64 + 0.5) * self.grid.dy(),
                     density: cells.clone().map(|c| self.number_density[c]).sum::<f64>() / nx as f64,
                     area_fraction: cells.clone().map(|c| self.area_fraction[c]).sum::<f64>() / nx as f64,
                     temperature_x: tx,
                     temperature_y: ty,
-                    temperature: 0.5 * (tx + ty),
+                    temperature_z: tz,
+                    temperature: match tz {
+                        None => 0.5 * (tx + ty),
+                        Some(tz) => (tx + ty + tz) / 3.0,
+                    },
                     ux: weighted(&self.ux),
                     uy: weighted(&self.uy),
                 }
@@ -313,6 +325,9 @@ pub struct Measurements {
     pub samples: u64,
     /// Per-species fields and scalars (mixtures and rough disks).
     pub species: Option<super::species::SpeciesMeasurements>,
+    /// 3D: the fields on a 3D grid (the fields above are their averages
+    /// over the depth).
+    pub volume: Option<VolumeField>,
 }
 
 /// The observer that measures fields and scalars window by window.
@@ -343,6 +358,15 @@ pub struct FieldSampler {
     rolls: RollSeries,
     /// Kinds with per-disk data: mass-weighted sums, and the species'.
     species: Option<SpeciesSampler>,
+    /// 3D: the box's depth (None in 2D). The fields are averages over the
+    /// depth: densities per unit volume, fluxes per unit area of the base.
+    depth: Option<f64>,
+    /// 3D: Σ m v_z and Σ m v_z² of each main cell over the window (empty
+    /// in 2D), and Σ m (v_z − u_z)² over the run.
+    window_z: Vec<[f64; 2]>,
+    run_thermal_z: Vec<f64>,
+    /// 3D: the fields on a 3D grid, summed over the run.
+    volume: Option<VolumeSums>,
 }
 
 impl FieldSampler {
@@ -350,8 +374,8 @@ impl FieldSampler {
     /// current time.
     /// `species`: measure as a mixture (mass-weighted fields, per-species
     /// fields and scalars); false for one species of unit smooth disks.
-    pub fn new<K: ParticleKind>(
-        sim: &Simulation<K>,
+    pub fn new<K: ParticleKind, D: Dim>(
+        sim: &Simulation<K, D>,
         main: [usize; 2],
         circ: [usize; 2],
         corr: [usize; 2],
@@ -384,27 +408,55 @@ impl FieldSampler {
             window_start_time: sim.time(),
             window_start_counters: *sim.counters(),
             rolls: RollSeries::new(&main),
+            depth: D::THREE.then(|| sim.depth()),
+            window_z: vec![[0.0; 2]; if D::THREE { main.cells() } else { 0 }],
+            run_thermal_z: vec![0.0; if D::THREE { main.cells() } else { 0 }],
+            volume: D::THREE.then(|| VolumeSums::new(&main, sim.depth())),
         }
     }
 
+    /// Degrees of freedom of a particle's translation (2 or 3).
+    fn dof(&self) -> f64 {
+        if self.depth.is_some() { 3.0 } else { 2.0 }
+    }
+
+    /// The window's u_z and Σ m (v_z − u_z)² of each main cell (empty in
+    /// 2D).
+    fn window_depth_flow(&self) -> (Vec<f64>, Vec<f64>) {
+        let main = &self.window_main;
+        self.window_z
+            .iter()
+            .enumerate()
+            .map(|(c, &[sz, szz])| {
+                let m = main.mass_of(c);
+                let uz = if m > 0.0 { sz / m } else { 0.0 };
+                (uz, (szz - m * uz * uz).max(0.0))
+            })
+            .unzip()
+    }
+
     /// Closes the current window (the simulation is at its end) and opens the next.
-    pub fn end_window<K: ParticleKind>(&mut self, sim: &Simulation<K>) {
+    pub fn end_window<K: ParticleKind, D: Dim>(&mut self, sim: &Simulation<K, D>) {
+        let (uz, tz) = self.window_depth_flow();
         let main = &self.window_main;
         let samples = self.window_samples.max(1) as f64;
         let (ux, uy) = main.velocity();
         let (tx, ty) = main.thermal();
         let nx = self.main.nx;
+        let dof = self.dof();
+        // Σ m (v − u)² of cell c over the components
+        let heat_of = |c: usize| if tz.is_empty() { tx[c] + ty[c] } else { tx[c] + ty[c] + tz[c] };
         let row_temperature = |j: usize| {
             let cells = j * nx..(j + 1) * nx;
-            let heat: f64 = cells.clone().map(|c| tx[c] + ty[c]).sum();
+            let heat: f64 = cells.clone().map(heat_of).sum();
             let count: f64 = cells.map(|c| main.cells[c].count).sum();
-            if count > 0.0 { heat / (2.0 * count) } else { f64::NAN }
+            if count > 0.0 { heat / (dof * count) } else { f64::NAN }
         };
         let t_bottom = row_temperature(0);
         let t_top = row_temperature(self.main.ny - 1);
-        let heat_total: f64 = tx.iter().zip(&ty).map(|(a, b)| a + b).sum();
+        let heat_total: f64 = (0..tx.len()).map(heat_of).sum();
         let count_total: f64 = main.cells.iter().map(|s| s.count).sum();
-        let temperature = if count_total > 0.0 { heat_total / (2.0 * count_total) } else { f64::NAN };
+        let temperature = if count_total > 0.0 { heat_total / (dof * count_total) } else { f64::NAN };
 
         let (cux, cuy) = self.window_circ.velocity();
         let phi = circulation(&cux, &cuy, self.circ.nx, self.circ.ny, self.circ.dx(), self.circ.dy());
@@ -414,10 +466,12 @@ impl FieldSampler {
 
         let c = sim.counters();
         let duration = (sim.time() - self.window_start_time).max(f64::MIN_POSITIVE);
-        let width = self.main.width;
+        // the base's length (2D) or area (3D)
+        let width = self.main.width * self.depth.unwrap_or(1.0);
         let injected = c.injected_bottom.value() - self.window_start_counters.injected_bottom.value();
         let dissipated = c.dissipated.value() - self.window_start_counters.dissipated.value();
-        let cell_area = self.main.dx() * self.main.dy();
+        // a cell's area (2D) or volume (3D)
+        let cell_area = self.main.dx() * self.main.dy() * self.depth.unwrap_or(1.0);
         self.windows.push(WindowRecord {
             index: self.windows.len(),
             time: sim.time(),
@@ -435,7 +489,7 @@ impl FieldSampler {
         });
         self.window_density.push(main.cells.iter().map(|s| s.count / samples / cell_area).collect());
         if let Some(sp) = self.species.as_mut() {
-            sp.end_window(&ux, &uy);
+            sp.end_window(&ux, &uy, &uz);
         }
         self.window_ux.push(ux);
         self.window_uy.push(uy);
@@ -443,6 +497,10 @@ impl FieldSampler {
             self.run_thermal_x[k] += tx[k];
             self.run_thermal_y[k] += ty[k];
         }
+        for (run, t) in self.run_thermal_z.iter_mut().zip(&tz) {
+            *run += t;
+        }
+        self.window_z.iter_mut().for_each(|w| *w = [0.0; 2]);
         self.run_main.accumulate(&self.window_main);
         self.run_circ.accumulate(&self.window_circ);
         self.window_main.clear();
@@ -453,17 +511,30 @@ impl FieldSampler {
         self.window_start_counters = *c;
     }
 
-    fn field(&self, grid: Grid, sums: &CellSums, thermal: Option<(&[f64], &[f64])>) -> Field {
+    fn field(&self, grid: Grid, sums: &CellSums, thermal: Option<(&[f64], &[f64], &[f64])>) -> Field {
         let samples = self.samples.max(1) as f64;
-        let area = grid.dx() * grid.dy();
+        // a cell's area (2D) or volume (3D)
+        let area = grid.dx() * grid.dy() * self.depth.unwrap_or(1.0);
         let (ux, uy) = sums.velocity();
         let counts = sums.counts();
-        let (tx, ty): (Vec<f64>, Vec<f64>) = match thermal {
-            Some((tx, ty)) => (
-                tx.iter().zip(&counts).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect(),
-                ty.iter().zip(&counts).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect(),
+        let per_sample = |t: &[f64]| -> Vec<f64> {
+            t.iter().zip(&counts).map(|(t, &n)| if n > 0.0 { t / n } else { f64::NAN }).collect()
+        };
+        let (tx, ty, tz): (Vec<f64>, Vec<f64>, Vec<f64>) = match thermal {
+            Some((tx, ty, tz)) => (per_sample(tx), per_sample(ty), per_sample(tz)),
+            None => (
+                vec![f64::NAN; grid.cells()],
+                vec![f64::NAN; grid.cells()],
+                if self.depth.is_some() { vec![f64::NAN; grid.cells()] } else { Vec::new() },
             ),
-            None => (vec![f64::NAN; grid.cells()], vec![f64::NAN; grid.cells()]),
+        };
+        // the packing fraction: π d²/4 (2D) or π d³/6 (3D) of the particles
+        // per area or volume (`d2` holds d³ in 3D)
+        let shape = if self.depth.is_some() { std::f64::consts::PI / 6.0 } else { std::f64::consts::PI / 4.0 };
+        let temperature = if tz.is_empty() {
+            tx.iter().zip(&ty).map(|(a, b)| 0.5 * (a + b)).collect()
+        } else {
+            (0..tx.len()).map(|c| (tx[c] + ty[c] + tz[c]) / 3.0).collect()
         };
         let mean_count: Vec<f64> = counts.iter().map(|n| n / samples).collect();
         // Σ d² / samples: the counts for unit disks
@@ -478,11 +549,12 @@ impl FieldSampler {
             grid,
             mass_density,
             number_density: mean_count.iter().map(|n| n / area).collect(),
-            area_fraction: mean_d2.iter().map(|n| n * std::f64::consts::PI / 4.0 / area).collect(),
+            area_fraction: mean_d2.iter().map(|n| n * shape / area).collect(),
             mean_count,
-            temperature: tx.iter().zip(&ty).map(|(a, b)| 0.5 * (a + b)).collect(),
+            temperature,
             temperature_x: tx,
             temperature_y: ty,
+            temperature_z: tz,
             ux,
             uy,
         }
@@ -490,7 +562,11 @@ impl FieldSampler {
 
     /// The results; call after the last [`FieldSampler::end_window`].
     pub fn finish(&self) -> Measurements {
-        let fields = self.field(self.main, &self.run_main, Some((&self.run_thermal_x, &self.run_thermal_y)));
+        let fields = self.field(
+            self.main,
+            &self.run_main,
+            Some((&self.run_thermal_x, &self.run_thermal_y, &self.run_thermal_z)),
+        );
         let circulation_field = self.field(self.circ, &self.run_circ, None);
         let series = |f: fn(&WindowRecord) -> f64| -> Estimate {
             Estimate::of(&self.windows.iter().map(f).collect::<Vec<f64>>())
@@ -519,16 +595,17 @@ impl FieldSampler {
             fields,
             circulation_field,
             species: self.species.as_ref().map(SpeciesSampler::finish),
+            volume: self.volume.as_ref().map(|v| v.field(&self.main, self.samples)),
         }
     }
 }
 
-impl<K: ParticleKind> Observer<K> for FieldSampler {
-    fn end_window(&mut self, sim: &Simulation<K>) {
+impl<K: ParticleKind, D: Dim> Observer<K, D> for FieldSampler {
+    fn end_window(&mut self, sim: &Simulation<K, D>) {
         FieldSampler::end_window(self, sim);
     }
 
-    fn sample(&mut self, sim: &Simulation<K>, time: f64) {
+    fn sample(&mut self, sim: &Simulation<K, D>, time: f64) {
         if let Some(sp) = self.species.as_mut() {
             sp.sample(sim, time);
             self.sample_weighted(sim, time);
@@ -544,6 +621,16 @@ impl<K: ParticleKind> Observer<K> for FieldSampler {
             let (fx, fy) = (s.x / width, s.y / height);
             let (column, cell, circ_cell) = self.cells_of(nested, fx, fy);
             self.window_main.add(cell, s.vx, s.vy);
+            if D::THREE {
+                let (z, vz) = sim.depth_at(i, time);
+                kinetic += vz * vz;
+                let w = &mut self.window_z[cell];
+                w[0] += vz;
+                w[1] += vz * vz;
+                if let Some(v) = self.volume.as_mut() {
+                    v.add(self.main.cells(), cell, z, 1.0, [s.vx, s.vy, vz]);
+                }
+            }
             self.window_circ.add_velocity(circ_cell, s.vx, s.vy);
             if !shared {
                 self.window_corr.add_velocity(self.corr.cell_of_fraction(fx, fy), s.vx, s.vy);
@@ -575,7 +662,7 @@ impl FieldSampler {
     }
 
     /// A sample of a mixture: mass-weighted sums, and Σ m v² / 2N.
-    fn sample_weighted<K: ParticleKind>(&mut self, sim: &Simulation<K>, time: f64) {
+    fn sample_weighted<K: ParticleKind, D: Dim>(&mut self, sim: &Simulation<K, D>, time: f64) {
         let kind = sim.kind();
         let mut kinetic = 0.0;
         let (width, height) = self.box_size();
@@ -584,11 +671,22 @@ impl FieldSampler {
         for i in 0..sim.n() {
             let s = sim.state_at(i, time);
             let (m, r) = (kind.mass(i), kind.radius(i));
-            let d2 = 4.0 * r * r;
+            // d² (2D) or d³ (3D): the packing fraction's sum
+            let d2 = if D::THREE { 8.0 * r * r * r } else { 4.0 * r * r };
             kinetic += m * (s.vx * s.vx + s.vy * s.vy);
             let (fx, fy) = (s.x / width, s.y / height);
             let (column, cell, circ_cell) = self.cells_of(nested, fx, fy);
             self.window_main.add_weighted(cell, m, d2, s.vx, s.vy);
+            if D::THREE {
+                let (z, vz) = sim.depth_at(i, time);
+                kinetic += m * vz * vz;
+                let w = &mut self.window_z[cell];
+                w[0] += m * vz;
+                w[1] += m * vz * vz;
+                if let Some(v) = self.volume.as_mut() {
+                    v.add(self.main.cells(), cell, z, m, [s.vx, s.vy, vz]);
+                }
+            }
             self.window_circ.add_velocity_weighted(circ_cell, m, d2, s.vx, s.vy);
             if !shared {
                 self.window_corr.add_velocity_weighted(self.corr.cell_of_fraction(fx, fy), m, d2, s.vx, s.vy);
@@ -621,7 +719,7 @@ impl FieldSampler {
         if self.periodic_x {
             self.rolls.end_sample(&self.main, time);
         }
-        self.kinetic_sum += kinetic / (2 * n) as f64;
+        self.kinetic_sum += kinetic / (self.dof() as usize * n) as f64;
         self.window_samples += 1;
         self.samples += 1;
     }

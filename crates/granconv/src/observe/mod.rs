@@ -9,6 +9,7 @@ pub mod grid;
 pub mod rolls;
 pub mod species;
 pub mod stats;
+pub mod volume;
 
 use crate::engine::{Observer, Simulation};
 

@@ -15,7 +15,7 @@
 
 use super::grid::Grid;
 use super::stats::block_mean_error;
-use crate::engine::{ParticleKind, Simulation};
+use crate::engine::{Dim, ParticleKind, Simulation};
 use crate::observe::fields::Estimate;
 use serde::{Deserialize, Serialize};
 
@@ -26,7 +26,9 @@ struct Sums {
     mass: Vec<f64>,
     px: Vec<f64>,
     py: Vec<f64>,
-    /// Σ m v², both components.
+    /// 3D: Σ m v_z (zeros in 2D).
+    pz: Vec<f64>,
+    /// Σ m v², every component.
     kinetic: Vec<f64>,
     /// Σ I ω².
     rotation: Vec<f64>,
@@ -42,6 +44,7 @@ impl Sums {
             mass: z.clone(),
             px: z.clone(),
             py: z.clone(),
+            pz: z.clone(),
             kinetic: z.clone(),
             rotation: z.clone(),
             d2: z,
@@ -53,6 +56,7 @@ impl Sums {
             &mut self.mass,
             &mut self.px,
             &mut self.py,
+            &mut self.pz,
             &mut self.kinetic,
             &mut self.rotation,
             &mut self.d2,
@@ -98,6 +102,9 @@ pub struct SpeciesSampler {
     run_d2: Vec<Vec<f64>>,
     run_thermal: Vec<Vec<f64>>,
     run_rotation: Vec<Vec<f64>>,
+    /// 3D: the box's depth (None in 2D): densities per volume, T over three
+    /// components.
+    depth: Option<f64>,
     windows: Vec<Vec<SpeciesWindow>>,
     gas_windows: Vec<[f64; 2]>,
     samples: u64,
@@ -146,7 +153,7 @@ pub struct SpeciesMeasurements {
 }
 
 impl SpeciesSampler {
-    pub fn new<K: ParticleKind>(sim: &Simulation<K>, grid: Grid) -> Self {
+    pub fn new<K: ParticleKind, D: Dim>(sim: &Simulation<K, D>, grid: Grid) -> Self {
         let s = sim.kind().species_count();
         let mut counts = vec![0; s];
         for i in 0..sim.n() {
@@ -166,6 +173,7 @@ impl SpeciesSampler {
             run_d2: vec![vec![0.0; cells]; s],
             run_thermal: vec![vec![0.0; cells]; s],
             run_rotation: vec![vec![0.0; cells]; s],
+            depth: D::THREE.then(|| sim.depth()),
             windows: Vec::new(),
             gas_windows: Vec::new(),
             samples: 0,
@@ -173,7 +181,7 @@ impl SpeciesSampler {
     }
 
     /// One sample at `time`.
-    pub fn sample<K: ParticleKind>(&mut self, sim: &Simulation<K>, time: f64) {
+    pub fn sample<K: ParticleKind, D: Dim>(&mut self, sim: &Simulation<K, D>, time: f64) {
         let s = self.counts.len();
         let mut kinetic = vec![0.0; s];
         let mut rotation = vec![0.0; s];
@@ -183,7 +191,12 @@ impl SpeciesSampler {
             let st = sim.state_at(i, time);
             let (k, m, r) = (kind.species(i), kind.mass(i), kind.radius(i));
             let c = self.grid.cell_of(st.x, st.y);
-            let e = m * (st.vx * st.vx + st.vy * st.vy);
+            let mut e = m * (st.vx * st.vx + st.vy * st.vy);
+            if D::THREE {
+                let (_, vz) = sim.depth_at(i, time);
+                e += m * vz * vz;
+                self.window[k].pz[c] += m * vz;
+            }
             let w = sim.spin(i);
             let rot = sim.moment_of_inertia(i) * w * w;
             let sums = &mut self.window[k];
@@ -193,19 +206,21 @@ impl SpeciesSampler {
             sums.py[c] += m * st.vy;
             sums.kinetic[c] += e;
             sums.rotation[c] += rot;
-            sums.d2[c] += 4.0 * r * r;
+            // d² (2D) or d³ (3D), for the packing fraction
+            sums.d2[c] += if D::THREE { 8.0 * r * r * r } else { 4.0 * r * r };
             kinetic[k] += e;
             rotation[k] += rot;
             height[k] += st.y;
         }
         let n = sim.n() as f64;
-        self.gas_translational += kinetic.iter().sum::<f64>() / (2.0 * n);
+        let dof = self.dof();
+        self.gas_translational += kinetic.iter().sum::<f64>() / (dof * n);
         self.gas_rotational += rotation.iter().sum::<f64>() / n;
         self.gas_samples += 1;
         for k in 0..s {
             let ns = self.counts[k].max(1) as f64;
             let a = &mut self.scalars[k];
-            a.translational += kinetic[k] / (2.0 * ns);
+            a.translational += kinetic[k] / (dof * ns);
             a.rotational += rotation[k] / ns;
             a.height += height[k] / ns;
             a.samples += 1;
@@ -213,15 +228,25 @@ impl SpeciesSampler {
         self.samples += 1;
     }
 
-    /// Closes a window; `ux`, `uy`: the mixture's velocity of each cell
-    /// in it.
-    pub fn end_window(&mut self, ux: &[f64], uy: &[f64]) {
+    /// Degrees of freedom of a particle's translation (2 or 3).
+    fn dof(&self) -> f64 {
+        if self.depth.is_some() { 3.0 } else { 2.0 }
+    }
+
+    /// Closes a window; `ux`, `uy`, `uz`: the mixture's velocity of each
+    /// cell in it (`uz` empty in 2D).
+    pub fn end_window(&mut self, ux: &[f64], uy: &[f64], uz: &[f64]) {
         let mut row = Vec::with_capacity(self.counts.len());
         for (k, sums) in self.window.iter().enumerate() {
             for c in 0..self.grid.cells() {
                 // Σ m |v − u|² = Σ m v² − 2 u·Σ m v + |u|² Σ m
-                let thermal = sums.kinetic[c] - 2.0 * (ux[c] * sums.px[c] + uy[c] * sums.py[c])
-                    + (ux[c] * ux[c] + uy[c] * uy[c]) * sums.mass[c];
+                let thermal = if uz.is_empty() {
+                    sums.kinetic[c] - 2.0 * (ux[c] * sums.px[c] + uy[c] * sums.py[c])
+                        + (ux[c] * ux[c] + uy[c] * uy[c]) * sums.mass[c]
+                } else {
+                    sums.kinetic[c] - 2.0 * (ux[c] * sums.px[c] + uy[c] * sums.py[c] + uz[c] * sums.pz[c])
+                        + (ux[c] * ux[c] + uy[c] * uy[c] + uz[c] * uz[c]) * sums.mass[c]
+                };
                 self.run_thermal[k][c] += thermal.max(0.0);
                 self.run_count[k][c] += sums.count[c];
                 self.run_d2[k][c] += sums.d2[c];
@@ -247,7 +272,9 @@ impl SpeciesSampler {
 
     pub fn finish(&self) -> SpeciesMeasurements {
         let samples = self.samples.max(1) as f64;
-        let area = self.grid.dx() * self.grid.dy();
+        // a cell's area (2D) or volume (3D)
+        let area = self.grid.dx() * self.grid.dy() * self.depth.unwrap_or(1.0);
+        let shape = if self.depth.is_some() { std::f64::consts::PI / 6.0 } else { std::f64::consts::PI / 4.0 };
         let per_count = |sum: &[f64], count: &[f64], factor: f64| -> Vec<f64> {
             sum.iter().zip(count).map(|(s, &n)| if n > 0.0 { factor * s / n } else { f64::NAN }).collect()
         };
@@ -256,11 +283,8 @@ impl SpeciesSampler {
                 let mean_count: Vec<f64> = self.run_count[k].iter().map(|n| n / samples).collect();
                 SpeciesField {
                     number_density: mean_count.iter().map(|n| n / area).collect(),
-                    area_fraction: self.run_d2[k]
-                        .iter()
-                        .map(|d2| d2 / samples * std::f64::consts::PI / 4.0 / area)
-                        .collect(),
-                    temperature: per_count(&self.run_thermal[k], &self.run_count[k], 0.5),
+                    area_fraction: self.run_d2[k].iter().map(|d2| d2 / samples * shape / area).collect(),
+                    temperature: per_count(&self.run_thermal[k], &self.run_count[k], 1.0 / self.dof()),
                     rotational_temperature: if self.rough {
                         per_count(&self.run_rotation[k], &self.run_count[k], 1.0)
                     } else {

@@ -110,6 +110,11 @@ impl Problem {
     /// inelastic disk collisions. Anything else is refused with the key.
     pub fn from_config(config: &Config, coefficients: Coefficients, jump: Jump) -> Result<Problem, TheoryError> {
         let w = &config.walls;
+        if config.system.three_d() {
+            return Err(TheoryError::Unsupported(
+                "system.dimensions = 3: the hydrodynamics here is of disks (the transport coefficients of spheres are not built yet)".into(),
+            ));
+        }
         if w.bottom != WallKind::Thermal {
             return Err(TheoryError::Unsupported(format!(
                 "walls.bottom = \"{}\": the conductive state is solved over a thermal base only",

@@ -20,6 +20,14 @@ pub fn enskog_frequency(number_density: f64, temperature: f64) -> f64 {
     2.0 * number_density * contact_value(phi) * (PI * temperature).sqrt()
 }
 
+/// Enskog collision frequency per sphere, ω = 4 n σ² χ sqrt(π T / m),
+/// with Carnahan–Starling's contact value χ = (1 - φ/2) / (1 - φ)³.
+pub fn enskog_frequency_3d(number_density: f64, temperature: f64) -> f64 {
+    let phi = number_density * PI / 6.0;
+    let chi = (1.0 - 0.5 * phi) / (1.0 - phi).powi(3);
+    4.0 * number_density * chi * (PI * temperature).sqrt()
+}
+
 /// Hydrostatic density profile of hard disks at uniform temperature T under
 /// gravity g: dp/dy = -n g with p = n T Z(φ), i.e.
 /// dn/dy = -n g / (T d(nZ)/dn), integrated with RK4 from `y0` to `y1`, with the
