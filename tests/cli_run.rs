@@ -403,11 +403,11 @@ fn bench_times_spheres_in_a_periodic_cube_and_refuses_options_it_cannot_honour()
 
 /// A quasi-2D box of spheres in one line of config: `granconv run` writes
 /// its files (3D snapshots, the 3D image), `granconv bench --config` times
-/// it, and a start from another run's state or a file is refused with a
-/// message, exit 2, nothing written (not built for spheres yet; a run of
-/// disks is no start for spheres).
+/// it, another 3D run and a 3D snapshot start one, and starts that do not
+/// fit are refused with a message, exit 2, nothing written: a file of disks
+/// (z = 0) for spheres, spheres (z ≠ 0) for disks, a run of disks made 3D.
 #[test]
-fn a_run_of_spheres_writes_its_files_and_refuses_starts_it_cannot_take() {
+fn a_run_of_spheres_writes_its_files_starts_from_spheres_and_refuses_disks() {
     let tmp = tempfile::tempdir().unwrap();
     let a = tmp.path().join("a");
     let spheres = ["--set", "system.dimensions=3", "--set", "system.depth=3"];
@@ -434,40 +434,61 @@ fn a_run_of_spheres_writes_its_files_and_refuses_starts_it_cannot_take() {
     ok(&r);
     let out = String::from_utf8(r.stdout).unwrap();
     assert!(out.lines().nth(1).unwrap().trim_start().starts_with("400 "), "{out}");
-    // starts a 3D run cannot take
-    let from = |source: &Path, extra: &[&str]| {
-        let out = tmp.path().join("b");
-        let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q", "--from", source.to_str().unwrap()];
-        args.extend(SHORT);
-        args.extend(extra);
-        let r = granconv(&args);
-        assert_eq!(r.status.code(), Some(2), "{}", String::from_utf8_lossy(&r.stderr));
+    // another 3D run's state and a 3D snapshot start a 3D run: its initial
+    // energy is the source's final one
+    let b = tmp.path().join("b");
+    let mut args = vec!["run", "--out", b.to_str().unwrap(), "-q", "--no-plots", "--from", a.to_str().unwrap()];
+    args.extend(["--set", "collisions.qn=5"]);
+    ok(&granconv(&args));
+    let (e0, e1) = (read_summary(&b)["energy"]["initial"].as_f64().unwrap(), s["energy"]["final"].as_f64().unwrap());
+    assert!((e0 - e1).abs() < 1e-12 * e1, "{e0} {e1}");
+    let frames = a.join("snapshots.lammpstrj");
+    let c = tmp.path().join("c");
+    let mut args = vec!["run", "--out", c.to_str().unwrap(), "-q", "--no-plots", "--initial", frames.to_str().unwrap()];
+    args.extend(SHORT);
+    args.extend(spheres);
+    ok(&granconv(&args));
+    let refused = |args: &[&str], message: &str| {
+        let out = tmp.path().join("refused");
+        let mut all = vec!["run", "--out", out.to_str().unwrap(), "-q"];
+        all.extend(args);
+        all.extend(SHORT);
+        let r = granconv(&all);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{err}");
+        assert!(err.contains(message), "expected `{message}` in {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
         assert!(!out.exists(), "nothing left behind");
-        String::from_utf8_lossy(&r.stderr).to_string()
     };
-    let err = from(&a, &[]);
-    assert!(err.contains("a 3D run starts from its config's initial state or its own checkpoint"), "{err}");
-    let disks = tmp.path().join("disks");
-    let mut args = vec!["run", "--out", disks.to_str().unwrap(), "-q", "--no-plots"];
+    // spheres for a run of disks
+    refused(&["--initial", frames.to_str().unwrap()], "a 2D run takes disks (z = v_z = 0)");
+    // the spheres' last frame put at z = 0: outside the depth
+    let lines: Vec<String> = dump.lines().map(String::from).collect();
+    let start = lines.iter().rposition(|l| l == "ITEM: TIMESTEP").unwrap();
+    let atoms = lines.len() - 300;
+    let flat: Vec<String> = lines[start..]
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            if start + k < atoms {
+                return l.clone();
+            }
+            let mut f: Vec<&str> = l.split_whitespace().collect();
+            f[4] = "0";
+            f.join(" ")
+        })
+        .collect();
+    let flat_file = tmp.path().join("flat.lammpstrj");
+    std::fs::write(&flat_file, flat.join("\n") + "\n").unwrap();
+    let mut with = vec!["--initial", flat_file.to_str().unwrap()];
+    with.extend(spheres);
+    refused(&with, "sphere 0 of the initial state is at z = 0, outside the depth 3");
+    let d = tmp.path().join("d");
+    let mut args = vec!["run", "--out", d.to_str().unwrap(), "-q", "--no-plots"];
     args.extend(SHORT);
     ok(&granconv(&args));
     // the disks' config made 3D keeps their area fraction: refused by key
-    let err = from(&disks, &spheres);
-    assert!(err.contains("`system.area_fraction`: is the packing of disks"), "{err}");
-    // a file of disks as the initial state of spheres
-    let d = tmp.path().join("d");
-    let mut args = vec!["run", "--out", d.to_str().unwrap(), "-q", "--no-plots", "--set", "measure.snapshot_every=1"];
-    args.extend(SHORT);
-    ok(&granconv(&args));
-    let frames = d.join("snapshots.lammpstrj");
-    let out = tmp.path().join("c");
-    let mut args =
-        vec!["run", "--out", out.to_str().unwrap(), "-q", "--initial", frames.to_str().unwrap(), "--frame", "0"];
-    args.extend(SHORT);
-    args.extend(spheres);
-    let r = granconv(&args);
-    let err = String::from_utf8_lossy(&r.stderr);
-    assert_eq!(r.status.code(), Some(2), "{err}");
-    assert!(err.contains("takes disks (2D) only for now"), "{err}");
-    assert!(!out.exists());
+    let mut with = vec!["--from", d.to_str().unwrap()];
+    with.extend(spheres);
+    refused(&with, "`system.area_fraction`: is the packing of disks");
 }

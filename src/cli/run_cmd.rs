@@ -138,7 +138,9 @@ pub fn run(args: RunArgs) -> Result<(), CliError> {
                     check_same_system(&config, &source_config, dir)?;
                     Some(states)
                 }
-                (_, _, Some(file)) => Some(granconv::io::dump::read_lammps(file, args.frame).map_err(CliError::Input)?),
+                (_, _, Some(file)) => {
+                    Some(granconv::io::dump::read_initial(file, args.frame).map_err(CliError::Input)?)
+                }
                 _ => None,
             };
             if let Some(path) = &args.config

@@ -33,6 +33,10 @@ pub enum InitError {
     NotFinite { id: usize },
     #[error("bad box: {0}")]
     BadGeometry(String),
+    #[error(
+        "sphere {id} of the initial state is at z = {z}, outside the depth {depth} (its centre must be a radius inside both depth walls)"
+    )]
+    OutsideDepth { id: usize, z: f64, depth: f64 },
 }
 
 /// Random sequential addition works up to its jamming limit (0.547 in 2D);
@@ -131,7 +135,7 @@ fn initial_spheres<K: ParticleKind, D: Dim, R: rand::Rng>(
     if count(spacing) < p.n {
         let fraction = p.n as f64 * std::f64::consts::PI * diameter.powi(3) / (6.0 * p.volume());
         return Err(InitError::BadGeometry(format!(
-            "cannot place {} spheres without overlap in a {} x {} x {} box (volume fraction {fraction:.4}, every sphere counted at the largest diameter); at most {} fit on a simple cubic lattice: lower system.n or the volume fraction",
+            "cannot place {} spheres without overlap in a {} x {} x {} box (volume fraction {fraction:.4}, every sphere counted at the largest diameter); at most {} fit on a simple cubic lattice: lower system.n or system.volume_fraction",
             p.n,
             p.width,
             p.height,
@@ -212,13 +216,19 @@ fn around(i: usize, j: usize, nx: usize, ny: usize, periodic: bool, mut visit: i
 /// box, two overlap, or a number is not finite. The x momenta are taken in
 /// fixed point as they are (a state from a granconv run keeps Σ p_x = 0
 /// exactly).
+///
+/// In 3D `depth[k]` is particle k's (z, v_z): z must lie in [r, D − r]
+/// between elastic depth walls (is wrapped into [0, D) when periodic), and
+/// overlaps are found in three dimensions. In 2D `depth` is empty.
 pub fn given_disks<K: ParticleKind, D: Dim>(
     p: &Params,
     kind: &K,
     states: &[DiskState],
+    depth: &[(f64, f64)],
 ) -> Result<Vec<Disk<D>>, InitError> {
-    if states.len() != p.n {
-        return Err(InitError::Count { found: states.len(), expected: p.n });
+    if states.len() != p.n || (D::THREE && depth.len() != p.n) {
+        let found = if states.len() != p.n { states.len() } else { depth.len() };
+        return Err(InitError::Count { found, expected: p.n });
     }
     let periodic = p.sides == SideWalls::Periodic;
     // single-precision files (GSD) round positions by up to ~1e-5 σ: a disk
@@ -257,6 +267,30 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
         s.y = s.y.clamp(floor + r, p.height - r);
     }
     let states = &states[..];
+    if D::THREE {
+        let depth = given_depth(p, kind, depth)?;
+        overlaps_3d(p, kind, states, &depth)?;
+        return Ok(states
+            .iter()
+            .zip(&depth)
+            .enumerate()
+            .map(|(k, (s, &(z, vz)))| {
+                let mut d: Disk<D> = Disk {
+                    x: s.x,
+                    y: s.y,
+                    vy: s.vy,
+                    t: 0.0,
+                    pxq: px_to_fixed(kind.mass(k) * s.vx),
+                    id: k as u32,
+                    partner: EV_NONE,
+                    ..Default::default()
+                };
+                d.depth.set_z(z);
+                d.depth.set_vz(vz);
+                d
+            })
+            .collect());
+    }
     // overlaps, on a grid of cells at least one largest diameter wide
     let d = kind.max_diameter();
     let nx = ((p.width / d).floor() as usize).max(1);
@@ -443,4 +477,98 @@ fn lattice_sites(p: &Params, radius: f64, spacing: f64) -> Vec<[f64; 2]> {
         }
     }
     sites
+}
+
+/// The given (z, v_z) of spheres: finite, inside the depth (within the
+/// rounding of single-precision files, then put on the wall), wrapped
+/// into [0, D) when the depth is periodic.
+fn given_depth<K: ParticleKind>(p: &Params, kind: &K, depth: &[(f64, f64)]) -> Result<Vec<(f64, f64)>, InitError> {
+    const ROUNDING: f64 = 1e-5;
+    let Some(b) = p.depth else {
+        return Err(InitError::BadGeometry("a 3D box needs its depth".into()));
+    };
+    let periodic = b.walls == SideWalls::Periodic;
+    depth
+        .iter()
+        .enumerate()
+        .map(|(id, &(z, vz))| {
+            if !(z.is_finite() && vz.is_finite()) {
+                return Err(InitError::NotFinite { id });
+            }
+            if periodic {
+                let z = z.rem_euclid(b.length);
+                return Ok((if z < b.length { z } else { 0.0 }, vz));
+            }
+            let r = kind.radius(id);
+            if z < r - ROUNDING || z > b.length - r + ROUNDING {
+                return Err(InitError::OutsideDepth { id, z, depth: b.length });
+            }
+            Ok((z.clamp(r, b.length - r), vz))
+        })
+        .collect()
+}
+
+/// No two spheres overlap (beyond the rounding of single-precision files),
+/// on a grid of cubes at least one largest diameter wide, x and z wrapping
+/// where periodic.
+fn overlaps_3d<K: ParticleKind>(
+    p: &Params,
+    kind: &K,
+    states: &[DiskState],
+    depth: &[(f64, f64)],
+) -> Result<(), InitError> {
+    const ROUNDING: f64 = 1e-5;
+    let b = p.depth.expect("checked: a 3D box has its depth");
+    let (periodic_x, periodic_z) = (p.sides == SideWalls::Periodic, b.walls == SideWalls::Periodic);
+    let d = kind.max_diameter();
+    let count = |l: f64| ((l / d).floor() as usize).max(1);
+    let (nx, ny, nz) = (count(p.width), count(p.height), count(b.length));
+    let index = |v: f64, l: f64, n: usize| ((v / l * n as f64) as usize).min(n - 1);
+    let cell =
+        |k: usize| (index(states[k].x, p.width, nx), index(states[k].y, p.height, ny), index(depth[k].0, b.length, nz));
+    let mut cells: Vec<Vec<usize>> = vec![Vec::new(); nx * ny * nz];
+    for k in 0..states.len() {
+        let (i, j, l) = cell(k);
+        cells[(l * ny + j) * nx + i].push(k);
+    }
+    let near = |c: usize, dc: i64, n: usize, periodic: bool| -> Option<usize> {
+        let v = c as i64 + dc;
+        if periodic { Some(v.rem_euclid(n as i64) as usize) } else { (0..n as i64).contains(&v).then_some(v as usize) }
+    };
+    for a in 0..states.len() {
+        let (i, j, l) = cell(a);
+        let mut seen: Vec<usize> = Vec::with_capacity(27);
+        for dl in -1..=1 {
+            for dj in -1..=1 {
+                for di in -1..=1 {
+                    let (Some(ii), Some(jj), Some(ll)) =
+                        (near(i, di, nx, periodic_x), near(j, dj, ny, false), near(l, dl, nz, periodic_z))
+                    else {
+                        continue;
+                    };
+                    let c = (ll * ny + jj) * nx + ii;
+                    // a narrow periodic direction wraps onto the same cell
+                    if seen.contains(&c) {
+                        continue;
+                    }
+                    seen.push(c);
+                    for &o in cells[c].iter().filter(|&&o| o > a) {
+                        let wrap = |dv: f64, l: f64, periodic: bool| {
+                            let dv = dv.abs();
+                            if periodic { dv.min(l - dv) } else { dv }
+                        };
+                        let dx = wrap(states[a].x - states[o].x, p.width, periodic_x);
+                        let dy = states[a].y - states[o].y;
+                        let dz = wrap(depth[a].0 - depth[o].0, b.length, periodic_z);
+                        let distance = (dx * dx + dy * dy + dz * dz).sqrt();
+                        let contact = kind.contact(a, o);
+                        if distance < contact - ROUNDING {
+                            return Err(InitError::Overlap { a, b: o, distance, contact });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
 }

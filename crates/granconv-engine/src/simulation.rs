@@ -253,11 +253,7 @@ impl<K: ParticleKind> Simulation<K> {
     /// outside the box, two overlap or a number is not finite. The random
     /// generator is seeded from `params.seed`.
     pub fn from_disk_states(params: Params, kind: K, states: &[DiskState]) -> Result<Self, InitError> {
-        kind.check(params.n).map_err(InitError::BadKind)?;
-        params.check_geometry::<Two>(Self::cell_side(&params, &kind)).map_err(InitError::BadGeometry)?;
-        let disks = init::given_disks(&params, &kind, states)?;
-        let rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
-        Ok(Simulation::start(params, disks, kind, rng))
+        Simulation::from_states(params, kind, states, &[])
     }
 }
 
@@ -277,6 +273,35 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
         let (disks, kind) = init::initial_disks::<K, D, _>(&params, kind, &mut rng)?;
         Ok(Simulation::start(params, disks, kind, rng))
+    }
+
+    /// A simulation at time 0 whose particle k (id k) starts at
+    /// `states[k]` (x, y, v_x, v_y) and, in 3D, `depth[k]` (z, v_z; empty
+    /// in 2D): another run's state, a file. Refused, naming the particle,
+    /// when one is outside the box, two overlap or a number is not finite.
+    /// The random generator is seeded from `params.seed`.
+    pub fn from_states(params: Params, kind: K, states: &[DiskState], depth: &[(f64, f64)]) -> Result<Self, InitError> {
+        kind.check(params.n).map_err(InitError::BadKind)?;
+        params.check_geometry::<D>(Self::cell_side(&params, &kind)).map_err(InitError::BadGeometry)?;
+        if D::THREE && kind.roughness().is_some() {
+            return Err(InitError::BadKind("rough spheres are not available in 3D yet: smooth ones only".into()));
+        }
+        let disks = init::given_disks::<K, D>(&params, &kind, states, depth)?;
+        let rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
+        Ok(Simulation::start(params, disks, kind, rng))
+    }
+
+    /// Every particle's (z, v_z) now, in the order of their ids (empty in
+    /// 2D): with [`Simulation::disk_states`], what [`Simulation::from_states`]
+    /// takes.
+    pub fn depth_states(&self) -> Vec<(f64, f64)> {
+        if !D::THREE {
+            return Vec::new();
+        }
+        let mut rows: Vec<(u32, (f64, f64))> =
+            (0..self.n()).map(|i| (self.disk_id(i), self.depth_at(i, self.state.now))).collect();
+        rows.sort_unstable_by_key(|r| r.0);
+        rows.into_iter().map(|r| r.1).collect()
     }
 
     /// The neighbour grid's least cell side: the largest diameter and two

@@ -617,3 +617,55 @@ fn a_cube_of_inelastic_spheres_keeps_its_fingerprint() {
     let print = fnv(words);
     assert_eq!(print, 0x5d21_b78d_5b92_7abc, "3D fingerprint {print:#018x}");
 }
+
+/// Given positions and velocities of spheres: a running box's state read
+/// back (`disk_states`, `depth_states`) starts a simulation holding exactly
+/// those numbers; two spheres on one x-y spot but apart in z are no
+/// overlap, two that touch through the periodic depth are; z outside the
+/// depth walls and a non-finite v_z are refused naming the sphere.
+#[test]
+fn given_sphere_states_are_taken_bit_for_bit_and_checked_in_three_dimensions() {
+    use granconv_engine::{DiskState, InitError};
+    let box_of = |n: usize, walls: SideWalls| Params {
+        n,
+        width: 12.0,
+        height: 12.0,
+        gravity: 0.05,
+        restitution: 0.9,
+        bottom: HorizontalWall::Thermal,
+        top: HorizontalWall::Elastic,
+        sides: SideWalls::Elastic,
+        wall_temperature: 1.0,
+        pair_collisions: true,
+        shell: 0.3,
+        seed: 4,
+        tc: 0.0,
+        depth: Some(DepthBox { length: 6.0, walls }),
+        periodic_y: false,
+    };
+    let mut s = spheres(box_of(300, SideWalls::Elastic));
+    s.run(Stop::PairCollisions(5_000), &mut ()).unwrap();
+    let (xy, z) = (s.disk_states(), s.depth_states());
+    let t =
+        Simulation::<Monodisperse, Three>::from_states(box_of(300, SideWalls::Elastic), Monodisperse, &xy, &z).unwrap();
+    assert_eq!(t.disk_states(), xy);
+    assert_eq!(t.depth_states(), z);
+    let at = |x: f64, y: f64| DiskState { x, y, vx: 0.1, vy: 0.0 };
+    let two = |walls, depth: [(f64, f64); 2]| {
+        Simulation::<Monodisperse, Three>::from_states(
+            box_of(2, walls),
+            Monodisperse,
+            &[at(5.0, 5.0), at(5.0, 5.0)],
+            &depth,
+        )
+    };
+    assert!(two(SideWalls::Elastic, [(1.0, 0.0), (2.5, 0.0)]).is_ok());
+    assert!(matches!(two(SideWalls::Elastic, [(1.0, 0.0), (1.9, 0.0)]), Err(InitError::Overlap { a: 0, b: 1, .. })));
+    assert!(matches!(two(SideWalls::Periodic, [(0.2, 0.0), (5.6, 0.0)]), Err(InitError::Overlap { .. })));
+    assert!(matches!(two(SideWalls::Elastic, [(1.0, 0.0), (5.8, 0.0)]), Err(InitError::OutsideDepth { id: 1, .. })));
+    assert!(matches!(two(SideWalls::Elastic, [(1.0, f64::NAN), (3.0, 0.0)]), Err(InitError::NotFinite { id: 0 })));
+    // periodic: z wraps into [0, D)
+    let w = two(SideWalls::Periodic, [(-1.0, 0.0), (2.5, 0.0)]).unwrap();
+    let zs: Vec<f64> = w.depth_states().iter().map(|d| d.0).collect();
+    assert!(zs.contains(&5.0) && zs.contains(&2.5), "{zs:?}");
+}

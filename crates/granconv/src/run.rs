@@ -7,7 +7,7 @@
 //! stopping and resuming the event loop does not change the trajectory.
 
 use crate::engine::{
-    Counters, Dim, DiskState, EngineState, InitError, Mixture, Monodisperse, Observer, Params, ParticleKind, RunError,
+    Counters, Dim, DiskState, EngineState, InitError, Mixture, Monodisperse, Observer, ParticleKind, RunError,
     Simulation, Stop, Three, Two,
 };
 use crate::io::config::MeasureConfig;
@@ -380,8 +380,6 @@ pub trait RunKind<D: Dim = Two>: ParticleKind {
     fn save(state: &EngineState<Self, D>) -> SavedEngine<'_>;
     /// The state, or None when the checkpoint holds another kind.
     fn take(saved: SavedEngine<'_>) -> Option<EngineState<Self, D>>;
-    /// A simulation at time 0 from given positions and velocities.
-    fn from_disk_states(params: Params, kind: Self, states: &[DiskState]) -> Result<Simulation<Self, D>, JobError>;
     fn restore(saved: SavedEngine<'_>) -> Result<EngineState<Self, D>, String> {
         let holds = saved.holds();
         Self::take(saved).ok_or_else(|| format!("the checkpoint holds {holds}, the config {}", Self::HOLDS))
@@ -389,16 +387,9 @@ pub trait RunKind<D: Dim = Two>: ParticleKind {
 }
 
 macro_rules! run_kind {
-    ($kind:ty, $dim:ty, $variant:ident, $holds:expr, $given:expr) => {
+    ($kind:ty, $dim:ty, $variant:ident, $holds:expr) => {
         impl RunKind<$dim> for $kind {
             const HOLDS: &'static str = $holds;
-            fn from_disk_states(
-                params: Params,
-                kind: Self,
-                states: &[DiskState],
-            ) -> Result<Simulation<Self, $dim>, JobError> {
-                $given(params, kind, states)
-            }
             fn save(state: &EngineState<Self, $dim>) -> SavedEngine<'_> {
                 SavedEngine::$variant(Cow::Borrowed(state))
             }
@@ -412,18 +403,28 @@ macro_rules! run_kind {
     };
 }
 
-fn given_disks<K: ParticleKind>(params: Params, kind: K, states: &[DiskState]) -> Result<Simulation<K>, JobError> {
-    Ok(Simulation::from_disk_states(params, kind, states)?)
+run_kind!(Monodisperse, Two, Monodisperse, "one species of unit disks (2D)");
+run_kind!(Mixture, Two, Mixture, "a mixture or rough disks (2D)");
+run_kind!(Monodisperse, Three, Spheres, "one species of unit spheres (3D)");
+run_kind!(Mixture, Three, SphereMixture, "a mixture of spheres (3D)");
+
+/// Given positions and velocities of every particle, in the order of
+/// their ids: another run's state, a file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InitialState {
+    /// x, y, v_x, v_y.
+    pub disks: Vec<DiskState>,
+    /// (z, v_z) of each particle: a 3D run's depth; all zero (or empty)
+    /// for disks.
+    pub depth: Vec<(f64, f64)>,
 }
 
-fn given_spheres<K: ParticleKind>(_: Params, _: K, _: &[DiskState]) -> Result<Simulation<K, Three>, JobError> {
-    Err(JobError::Unsupported(START_FROM_SPHERES.into()))
+impl InitialState {
+    /// Disks: no depth.
+    pub fn disks(disks: Vec<DiskState>) -> Self {
+        InitialState { disks, depth: Vec::new() }
+    }
 }
-
-run_kind!(Monodisperse, Two, Monodisperse, "one species of unit disks (2D)", given_disks);
-run_kind!(Mixture, Two, Mixture, "a mixture or rough disks (2D)", given_disks);
-run_kind!(Monodisperse, Three, Spheres, "one species of unit spheres (3D)", given_spheres);
-run_kind!(Mixture, Three, SphereMixture, "a mixture of spheres (3D)", given_spheres);
 
 /// An observer of every kind of run: both particle kinds in both
 /// dimensions (what `impl<K: ParticleKind, D: Dim> Observer<K, D>` gives).
@@ -465,16 +466,20 @@ impl SavedEngine<'_> {
             SavedEngine::SphereMixture(s) => s.counters(),
         }
     }
-    /// Every disk's position and velocity, in the order of their ids
-    /// (2D: a 3D run cannot yet start another from its state).
-    pub fn disk_states(self, config: &Config) -> Result<Vec<crate::engine::DiskState>, String> {
+    /// Every particle's position and velocity, in the order of their ids.
+    pub fn initial_state(self, config: &Config) -> Result<InitialState, String> {
         let params = config.resolve().params;
+        macro_rules! of {
+            ($s:expr) => {{
+                let sim = Simulation::from_state(params, $s.into_owned())?;
+                InitialState { disks: sim.disk_states(), depth: sim.depth_states() }
+            }};
+        }
         Ok(match self {
-            SavedEngine::Monodisperse(s) => Simulation::from_state(params, s.into_owned())?.disk_states(),
-            SavedEngine::Mixture(s) => Simulation::from_state(params, s.into_owned())?.disk_states(),
-            SavedEngine::Spheres(_) | SavedEngine::SphereMixture(_) => {
-                return Err(START_FROM_SPHERES.into());
-            }
+            SavedEngine::Monodisperse(s) => of!(s),
+            SavedEngine::Mixture(s) => of!(s),
+            SavedEngine::Spheres(s) => of!(s),
+            SavedEngine::SphereMixture(s) => of!(s),
         })
     }
 }
@@ -562,9 +567,10 @@ pub enum Start {
     Fresh,
     /// A checkpoint of this very run.
     Resume(Box<RunState<'static>>),
-    /// Given positions and velocities (disk k is element k), e.g. another
-    /// run's final state or a file: the run starts at time 0 from them.
-    From(Vec<crate::engine::DiskState>),
+    /// Given positions and velocities (particle k is element k), e.g.
+    /// another run's final state or a file: the run starts at time 0 from
+    /// them.
+    From(InitialState),
 }
 
 /// [`execute_observed`] from any [`Start`]. The particle kind follows
@@ -586,9 +592,6 @@ pub fn execute_start<O: RunObserver>(
         (Some(t), true) => drive::<_, Three, _>(config, t.mixture(), Some(t), start, hooks, observer),
     }
 }
-
-/// Why a 3D run cannot start from given positions and velocities yet.
-const START_FROM_SPHERES: &str = "a 3D run starts from its config's initial state or its own checkpoint (--resume): starting from another run's state or from a file (--from, --initial) takes disks (2D) only for now";
 
 /// The run on particle kind `K` in dimension `D`.
 fn drive<K: RunKind<D>, D: Dim, O: Observer<K, D>>(
@@ -616,7 +619,18 @@ fn drive<K: RunKind<D>, D: Dim, O: Observer<K, D>>(
     };
     let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match start {
         Start::Fresh => fresh(Simulation::<K, D>::build(params.clone(), kind)?),
-        Start::From(states) => fresh(K::from_disk_states(params.clone(), kind, &states)?),
+        Start::From(init) => {
+            let depth: &[(f64, f64)] = if D::THREE { &init.depth } else { &[] };
+            if !D::THREE
+                && let Some(k) = init.depth.iter().position(|&(z, vz)| z != 0.0 || vz != 0.0)
+            {
+                return Err(JobError::Unsupported(format!(
+                    "particle {k} of the initial state has z = {} and v_z = {}: a 2D run takes disks (z = v_z = 0); set system.dimensions = 3 for spheres",
+                    init.depth[k].0, init.depth[k].1
+                )));
+            }
+            fresh(Simulation::<K, D>::from_states(params.clone(), kind, &init.disks, depth)?)
+        }
         Start::Resume(r) => {
             let r = *r;
             let engine = K::restore(r.engine).map_err(JobError::BadCheckpoint)?;

@@ -138,12 +138,12 @@ pub fn extend(dir: &Path, cycles: u64) -> Result<RunState<'static>, Error> {
 /// config. The new run may change the dissipation, the walls' kinds and
 /// temperature, gravity, the measurements and the run's length; it must
 /// keep N and the box (area fraction, aspect ratio) and the side walls.
-pub fn start_from(dir: &Path) -> Result<(Config, Vec<granconv_engine::DiskState>), Error> {
+pub fn start_from(dir: &Path) -> Result<(Config, crate::run::InitialState), Error> {
     let state = crate::io::checkpoint::read(&dir.join(CHECKPOINT)).map_err(|e| Error::Input(e.to_string()))?;
     let config = state.config.clone();
     let states = state
         .engine
-        .disk_states(&config)
+        .initial_state(&config)
         .map_err(|e| Error::Input(format!("the checkpoint in {} does not fit its config: {e}", dir.display())))?;
     Ok((config, states))
 }
@@ -221,7 +221,7 @@ pub struct Job {
     pub resume: Option<RunState<'static>>,
     /// Start from these positions and velocities (disk k is element k)
     /// instead of the config's initial state ([`start_from`]).
-    pub initial: Option<Vec<granconv_engine::DiskState>>,
+    pub initial: Option<crate::run::InitialState>,
     /// Write into a non-empty folder.
     pub force: bool,
     pub no_plots: bool,

@@ -6,6 +6,7 @@
 
 use crate::engine::{Dim, ParticleKind, Simulation};
 use crate::io::frame::Frame;
+use crate::run::InitialState;
 use std::io::Write;
 
 /// One frame of a monodisperse simulation with every bit of the numbers
@@ -99,8 +100,16 @@ pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Resu
 /// atoms' ids: a dump (granconv's own `snapshots.lammpstrj`, or any dump
 /// with `x y` and `vx vy` columns; `frame` counts from 0, the last frame
 /// when None) or a data file (`Atoms` with `id type x y z`, and
-/// `Velocities` with `id vx vy vz`; no velocities: at rest). z is ignored.
+/// `Velocities` with `id vx vy vz`; no velocities: at rest): the x-y part
+/// ([`read_initial`] has z and v_z too).
 pub fn read_lammps(path: &std::path::Path, frame: Option<usize>) -> Result<Vec<crate::engine::DiskState>, String> {
+    read_initial(path, frame).map(|s| s.disks)
+}
+
+/// Positions and velocities with z and v_z (zero where a dump has no `z`
+/// or `vz` column), as [`read_lammps`] reads them: what a run starts from
+/// (a 2D run refuses a state with z or v_z not zero).
+pub fn read_initial(path: &std::path::Path, frame: Option<usize>) -> Result<InitialState, String> {
     if std::fs::read(path).is_ok_and(|b| b.len() >= 8 && b[..8] == 0x65DF_65DF_65DF_65DFu64.to_le_bytes()) {
         return crate::io::gsd::read_frame(path, frame);
     }
@@ -129,7 +138,10 @@ fn number(s: &str, line: usize) -> Result<f64, ReadError> {
     s.parse::<f64>().map_err(|_| (line, format!("`{s}` is not a number")))
 }
 
-fn read_dump(text: &str, frame: Option<usize>) -> Result<Vec<crate::engine::DiskState>, ReadError> {
+/// One atom read: its id, x-y state and (z, v_z).
+type Row = (i64, crate::engine::DiskState, (f64, f64));
+
+fn read_dump(text: &str, frame: Option<usize>) -> Result<InitialState, ReadError> {
     let lines: Vec<&str> = text.lines().collect();
     let starts: Vec<usize> =
         lines.iter().enumerate().filter(|(_, l)| l.starts_with("ITEM: TIMESTEP")).map(|(k, _)| k).collect();
@@ -151,6 +163,7 @@ fn read_dump(text: &str, frame: Option<usize>) -> Result<Vec<crate::engine::Disk
             let names: Vec<&str> = columns.split_whitespace().collect();
             let col = |name: &str| names.iter().position(|c| *c == name).ok_or((k + 1, format!("no `{name}` column")));
             let (id, x, y, vx, vy) = (col("id")?, col("x")?, col("y")?, col("vx")?, col("vy")?);
+            let (z, vz) = (col("z").ok(), col("vz").ok());
             let n = n.ok_or((k + 1, "no `ITEM: NUMBER OF ATOMS` before the atoms".to_string()))?;
             let mut rows = Vec::with_capacity(n);
             for j in 0..n {
@@ -166,9 +179,11 @@ fn read_dump(text: &str, frame: Option<usize>) -> Result<Vec<crate::engine::Disk
                         .ok_or((at + 1, format!("expected {} columns", names.len())))
                         .and_then(|s| number(s, at + 1))
                 };
+                let depth = (z.map(get).transpose()?.unwrap_or(0.0), vz.map(get).transpose()?.unwrap_or(0.0));
                 rows.push((
                     get(id)? as i64,
                     crate::engine::DiskState { x: get(x)?, y: get(y)?, vx: get(vx)?, vy: get(vy)? },
+                    depth,
                 ));
             }
             return by_id(rows, k + 2);
@@ -178,7 +193,7 @@ fn read_dump(text: &str, frame: Option<usize>) -> Result<Vec<crate::engine::Disk
     Err((starts[pick] + 1, "the frame has no `ITEM: ATOMS` section".into()))
 }
 
-fn read_data(text: &str) -> Result<Vec<crate::engine::DiskState>, ReadError> {
+fn read_data(text: &str) -> Result<InitialState, ReadError> {
     let lines: Vec<&str> = text.lines().collect();
     let n = lines
         .iter()
@@ -213,7 +228,8 @@ fn read_data(text: &str) -> Result<Vec<crate::engine::DiskState>, ReadError> {
         if f.len() < 3 {
             return Err((line, "expected `id vx vy vz`".into()));
         }
-        velocity.insert(number(f[0], line)? as i64, (number(f[1], line)?, number(f[2], line)?));
+        let vz = f.get(3).map(|v| number(v, line)).transpose()?.unwrap_or(0.0);
+        velocity.insert(number(f[0], line)? as i64, (number(f[1], line)?, number(f[2], line)?, vz));
     }
     let mut rows = Vec::with_capacity(n);
     for (line, f) in atoms {
@@ -221,21 +237,19 @@ fn read_data(text: &str) -> Result<Vec<crate::engine::DiskState>, ReadError> {
             return Err((line, "expected `id type x y z` (atom style atomic)".into()));
         }
         let id = number(f[0], line)? as i64;
-        let (vx, vy) = velocity.get(&id).copied().unwrap_or((0.0, 0.0));
-        rows.push((id, crate::engine::DiskState { x: number(f[2], line)?, y: number(f[3], line)?, vx, vy }));
+        let (vx, vy, vz) = velocity.get(&id).copied().unwrap_or((0.0, 0.0, 0.0));
+        let z = f.get(4).map(|v| number(v, line)).transpose()?.unwrap_or(0.0);
+        rows.push((id, crate::engine::DiskState { x: number(f[2], line)?, y: number(f[3], line)?, vx, vy }, (z, vz)));
     }
     by_id(rows, 1)
 }
 
-fn by_id(
-    mut rows: Vec<(i64, crate::engine::DiskState)>,
-    line: usize,
-) -> Result<Vec<crate::engine::DiskState>, ReadError> {
+fn by_id(mut rows: Vec<Row>, line: usize) -> Result<InitialState, ReadError> {
     rows.sort_by_key(|r| r.0);
     if let Some(w) = rows.windows(2).find(|w| w[0].0 == w[1].0) {
         return Err((line, format!("atom id {} appears twice", w[0].0)));
     }
-    Ok(rows.into_iter().map(|r| r.1).collect())
+    Ok(InitialState { depth: rows.iter().map(|r| r.2).collect(), disks: rows.into_iter().map(|r| r.1).collect() })
 }
 
 #[cfg(test)]

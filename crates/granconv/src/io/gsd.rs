@@ -300,8 +300,9 @@ fn read_index(file: &mut std::fs::File) -> Result<(Vec<Entry>, Vec<String>), Str
 
 /// Positions and velocities of one frame of a GSD file (the last when
 /// `frame` is None), in particle order; positions moved from HOOMD's
-/// centred box to granconv's [0, W) × [0, L). Velocities default to zero.
-pub fn read_frame(path: &Path, frame: Option<usize>) -> Result<Vec<DiskState>, String> {
+/// centred box to granconv's [0, W) × [0, L) (× [0, D) in 3D: z and v_z
+/// in `depth`). Velocities default to zero.
+pub fn read_frame(path: &Path, frame: Option<usize>) -> Result<crate::run::InitialState, String> {
     let fail = |m: String| format!("{}: {m}", path.display());
     let mut file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
     let (entries, names) = read_index(&mut file).map_err(fail)?;
@@ -336,10 +337,10 @@ pub fn read_frame(path: &Path, frame: Option<usize>) -> Result<Vec<DiskState>, S
     };
     let (pe, pb) = chunk("particles/position").map_err(fail)?.ok_or_else(|| fail("no particles/position".into()))?;
     let position = floats(&pe, &pb).map_err(fail)?;
-    let (lx, ly) = match chunk("configuration/box").map_err(fail)? {
+    let (lx, ly, lz) = match chunk("configuration/box").map_err(fail)? {
         Some((e, b)) => {
             let v = floats(&e, &b).map_err(fail)?;
-            (v[0], v[1])
+            (v[0], v[1], v[2])
         }
         None => return Err(fail("no configuration/box".into())),
     };
@@ -350,14 +351,23 @@ pub fn read_frame(path: &Path, frame: Option<usize>) -> Result<Vec<DiskState>, S
     if pe.m != 3 || velocity.len() != position.len() {
         return Err(fail("positions and velocities must be N × 3".into()));
     }
-    Ok((0..pe.n as usize)
+    // a 2D frame's z is 0 in HOOMD's box; a 3D one's is about the centre
+    let three = match chunk("configuration/dimensions").map_err(fail)? {
+        Some((_, b)) => b.first() == Some(&3),
+        None => false,
+    };
+    let n = pe.n as usize;
+    let disks = (0..n)
         .map(|k| DiskState {
             x: position[3 * k] + 0.5 * lx,
             y: position[3 * k + 1] + 0.5 * ly,
             vx: velocity[3 * k],
             vy: velocity[3 * k + 1],
         })
-        .collect())
+        .collect();
+    let z0 = if three { 0.5 * lz } else { 0.0 };
+    let depth = (0..n).map(|k| (position[3 * k + 2] + z0, velocity[3 * k + 2])).collect();
+    Ok(crate::run::InitialState { disks, depth })
 }
 
 #[cfg(test)]
@@ -415,17 +425,17 @@ mod tests {
                 })
         };
         for (k, s) in states.iter().enumerate() {
-            assert!(close(&read_frame(&path, Some(k)).unwrap(), s), "frame {k}");
+            assert!(close(&read_frame(&path, Some(k)).unwrap().disks, s), "frame {k}");
         }
-        assert!(close(&read_frame(&path, None).unwrap(), &states[2]));
+        assert!(close(&read_frame(&path, None).unwrap().disks, &states[2]));
         assert!(read_frame(&path, Some(3)).unwrap_err().contains("frame 3 asked for, the file has 3 frames"));
         // an interrupted run keeps two frames and writes on
         let mut w = GsdWriter::reopen(&path, 2).unwrap();
         sim.run(Stop::PairCollisions(50_000), &mut ()).unwrap();
         w.frame(&sim).unwrap();
         drop(w);
-        assert!(close(&read_frame(&path, Some(1)).unwrap(), &states[1]));
-        assert!(close(&read_frame(&path, Some(2)).unwrap(), &sim.disk_states()));
+        assert!(close(&read_frame(&path, Some(1)).unwrap().disks, &states[1]));
+        assert!(close(&read_frame(&path, Some(2)).unwrap().disks, &sim.disk_states()));
         assert!(read_frame(&path, Some(3)).is_err());
         std::fs::write(dir.path().join("x.gsd"), b"not a gsd file at all, just some bytes").unwrap();
         assert!(read_frame(&dir.path().join("x.gsd"), None).unwrap_err().contains("GSD header"));

@@ -20,7 +20,7 @@ pub struct VolumeSums {
     kinetic: Vec<f64>,
 }
 
-/// The 3D fields, indexed [layer][row][column] (x fastest, as in VTK).
+/// The 3D fields, indexed `[layer][row][column]` (x fastest, as in VTK).
 #[derive(Clone, Debug)]
 pub struct VolumeField {
     pub nx: usize,
