@@ -459,7 +459,8 @@ class Simulation:
 
     def fields(self) -> dict:
         """The fields averaged over the closed windows so far (ny×nx
-        arrays: density, area_fraction, ux, uy, temperature)."""
+        arrays: density, area_fraction, ux, uy, temperature; for spheres the
+        averages over the depth, with volume_fraction and temperature_z)."""
         return self._sim.fields()
 
     def __repr__(self) -> str:

@@ -479,7 +479,9 @@ impl Simulation {
         let d = PyDict::new(py);
         let grid = |v: &[f64]| PyArray1::from_slice(py, v).reshape([g.ny, g.nx]);
         d.set_item("density", grid(&f.number_density)?)?;
-        d.set_item("area_fraction", grid(&f.area_fraction)?)?;
+        // the packing fraction: of the area (disks) or the volume (spheres)
+        let packing = if f.temperature_z.is_empty() { "area_fraction" } else { "volume_fraction" };
+        d.set_item(packing, grid(&f.area_fraction)?)?;
         d.set_item("ux", grid(&f.ux)?)?;
         d.set_item("uy", grid(&f.uy)?)?;
         d.set_item("temperature", grid(&f.temperature)?)?;

@@ -21,10 +21,14 @@ use crate::io::config::Config;
 
 /// Bytes per disk (measured 223 at N = 10⁶, 210 at 10⁷; rounded up).
 pub const BYTES_PER_DISK: u64 = 300;
-/// Bytes per sphere of a 3D run (the engine holds 283 at N = 10⁶:
-/// `granconv bench --dimensions 3`, docs/spheres.md; the record adds z,
-/// v_z and the shell's z, the rows hold 15 neighbours), rounded up as for
-/// disks.
+/// Bytes per sphere of a 3D run: the maximum resident size of `granconv
+/// run --set system.dimensions=3 --set system.depth_ratio=1 --set
+/// system.n=N --set run.cycles=1 --set run.warmup_cycles=0 --set
+/// run.cycle=2 --no-plots` is 39.6 MB at N = 10⁵, 136 MB at 4 × 10⁵ and
+/// 337 MB at 10⁶ (329 bytes a sphere between the last two; the engine
+/// alone 283, docs/spheres.md: the record adds z, v_z and the shell's z,
+/// the rows hold 15 neighbours), rounded up as for disks. N = 10⁷ needs
+/// about 3.3 GB.
 pub const BYTES_PER_SPHERE: u64 = 400;
 /// Bytes that do not grow with N (measured about 5 MB, rounded up).
 pub const FIXED_BYTES: u64 = 32 << 20;
@@ -114,6 +118,17 @@ mod tests {
         assert!(a > 28 << 20 && b > 93 << 20, "{a} {b}");
         assert!(available().is_some(), "/proc/meminfo is readable on Linux");
         assert!(check(&c(2300)).is_ok());
+    }
+
+    #[test]
+    fn a_3d_run_is_estimated_per_sphere() {
+        let c = |n: i64| {
+            let sets = ["system.dimensions=3".to_string(), "system.depth=5".into(), format!("system.n={n}")];
+            Config::from_toml("", "t", &sets).unwrap()
+        };
+        assert_eq!(estimate(&c(400_000)) - estimate(&c(100_000)), 300_000 * BYTES_PER_SPHERE);
+        // N = 10⁷ spheres fit in 24 GiB
+        assert!(estimate(&c(10_000_000)) < 24 << 30);
     }
 
     #[test]
