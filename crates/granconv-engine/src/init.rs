@@ -275,16 +275,7 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
             .zip(&depth)
             .enumerate()
             .map(|(k, (s, &(z, vz)))| {
-                let mut d: Disk<D> = Disk {
-                    x: s.x,
-                    y: s.y,
-                    vy: s.vy,
-                    t: 0.0,
-                    pxq: px_to_fixed(kind.mass(k) * s.vx),
-                    id: k as u32,
-                    partner: EV_NONE,
-                    ..Default::default()
-                };
+                let mut d: Disk<D> = given_record(kind, k, s);
                 d.depth.set_z(z);
                 d.depth.set_vz(vz);
                 d
@@ -328,20 +319,22 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
             return Err(e);
         }
     }
-    Ok(states
-        .iter()
-        .enumerate()
-        .map(|(k, s)| Disk {
-            x: s.x,
-            y: s.y,
-            vy: s.vy,
-            t: 0.0,
-            pxq: px_to_fixed(kind.mass(k) * s.vx),
-            id: k as u32,
-            partner: EV_NONE,
-            ..Default::default()
-        })
-        .collect())
+    Ok(states.iter().enumerate().map(|(k, s)| given_record(kind, k, s)).collect())
+}
+
+/// Particle k's record at time 0 from its given x-y state (x momentum in
+/// fixed point as it is).
+fn given_record<K: ParticleKind, D: Dim>(kind: &K, k: usize, s: &DiskState) -> Disk<D> {
+    Disk {
+        x: s.x,
+        y: s.y,
+        vy: s.vy,
+        t: 0.0,
+        pxq: px_to_fixed(kind.mass(k) * s.vx),
+        id: k as u32,
+        partner: EV_NONE,
+        ..Default::default()
+    }
 }
 
 /// Subtracts the mean x momentum in exact integer arithmetic, spreading the

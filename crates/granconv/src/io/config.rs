@@ -934,7 +934,11 @@ impl Config {
         }
         // the disks start above the plate's stroke: that strip must leave room
         let free = (h - plate.reach()) * self.width();
-        let fraction = self.system.n as f64 * std::f64::consts::PI / 4.0 / free;
+        let fraction = match self.depth() {
+            // spheres: the volume they take of the box above the stroke
+            Some(d) => self.system.n as f64 * std::f64::consts::PI / 6.0 / (free * d),
+            None => self.system.n as f64 * std::f64::consts::PI / 4.0 / free,
+        };
         if fraction > 0.85 {
             return bad(
                 "walls.amplitude",
