@@ -273,13 +273,13 @@ impl Simulation {
     /// Each particle's position (`velocity` false) or velocity at the
     /// current time: N×2 for disks, N×3 for spheres.
     fn per_disk<'py>(&self, py: Python<'py>, velocity: bool) -> Bound<'py, PyArray2<f64>> {
+        let three = matches!(self.engine, Engine::Spheres(_));
         let rows: Vec<Vec<f64>> = on!(&self.engine, e => {
             let t = e.time();
             (0..e.n())
                 .map(|i| {
                     let s = e.state_at(i, t);
                     let (z, vz) = e.depth_at(i, t);
-                    let three = matches!(self.engine, Engine::Spheres(_));
                     match (velocity, three) {
                         (false, false) => vec![s.x, s.y],
                         (true, false) => vec![s.vx, s.vy],

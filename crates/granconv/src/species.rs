@@ -125,32 +125,22 @@ impl Table {
 
     /// Σ π d² / 4 over every disk.
     pub fn disk_area(&self) -> f64 {
-        self.species
-            .iter()
-            .map(|s| {
-                let [a, b] = s.diameter;
-                if a == b {
-                    // one size: N π d²/4 in one product (for N unit disks the
-                    // very number of the monodisperse box)
-                    s.count as f64 * (std::f64::consts::PI * a * a / 4.0)
-                } else {
-                    s.diameters().iter().map(|d| std::f64::consts::PI * d * d / 4.0).sum()
-                }
-            })
-            .sum()
+        self.sum_of(|d| std::f64::consts::PI * d * d / 4.0)
     }
 
     /// Σ π d³ / 6 over every sphere.
     pub fn particle_volume(&self) -> f64 {
+        self.sum_of(|d| std::f64::consts::PI * d * d * d / 6.0)
+    }
+
+    /// Σ f(d) over every particle; one size is N f(d) in one product (for
+    /// N unit disks the very number of the monodisperse box).
+    fn sum_of(&self, f: impl Fn(f64) -> f64) -> f64 {
         self.species
             .iter()
             .map(|s| {
                 let [a, b] = s.diameter;
-                if a == b {
-                    s.count as f64 * (std::f64::consts::PI * a * a * a / 6.0)
-                } else {
-                    s.diameters().iter().map(|d| std::f64::consts::PI * d * d * d / 6.0).sum()
-                }
+                if a == b { s.count as f64 * f(a) } else { s.diameters().into_iter().map(&f).sum() }
             })
             .sum()
     }
