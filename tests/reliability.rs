@@ -118,14 +118,15 @@ fn damaged_checkpoints_are_refused_with_a_message() {
             b
         }),
         ("not a granconv checkpoint", b"garbage".to_vec()),
-        ("checkpoint format 7", {
+        // a format from the future: refused by its number
+        ("checkpoint format 99", {
             let mut b = good.clone();
-            b[8] = 7;
+            b[8] = 99;
             b
         }),
         // written by granconv c3bb800 (format 2): refused, never misread
         (
-            "checkpoint format 2, this granconv (0.1.0) reads format 6",
+            "checkpoint format 2, this granconv (0.1.0) reads format 7",
             std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/checkpoints/format2.bin"))
                 .unwrap(),
         ),

@@ -18,8 +18,15 @@ pub trait DepthData:
     fn z(&self) -> f64;
     fn vz(&self) -> f64;
     fn shell_z(&self) -> f32;
+    /// The z momentum m·v_z in the fixed point of the x momentum
+    /// (integer multiples of 2⁻⁴⁴; see [`crate::Disk`]).
+    fn pzq(&self) -> i64;
     fn set_z(&mut self, z: f64);
-    fn set_vz(&mut self, vz: f64);
+    /// Sets the z momentum (fixed point) and with it v_z = p_z / m, the
+    /// one value every reader takes: v_z is always derived from p_z.
+    fn set_pzq(&mut self, pzq: i64, inverse_mass: f64);
+    /// An elastic reflection along z: p_z and v_z change sign, exactly.
+    fn reverse_z(&mut self);
     fn set_shell_z(&mut self, z: f32);
 }
 
@@ -74,19 +81,30 @@ impl DepthData for NoDepth {
         0.0
     }
     #[inline(always)]
+    fn pzq(&self) -> i64 {
+        0
+    }
+    #[inline(always)]
     fn set_z(&mut self, _: f64) {}
     #[inline(always)]
-    fn set_vz(&mut self, _: f64) {}
+    fn set_pzq(&mut self, _: i64, _: f64) {}
+    #[inline(always)]
+    fn reverse_z(&mut self) {}
     #[inline(always)]
     fn set_shell_z(&mut self, _: f32) {}
 }
 
 /// A sphere's depth coordinate z, its velocity v_z (no gravity along z, so
-/// z moves linearly), and the z of its shell's centre.
+/// z moves linearly), its z momentum in fixed point, and the z of its
+/// shell's centre. Σ p_z is exact as Σ p_x is: every pair impulse moves
+/// one integer from one sphere to the other, and v_z is p_z / m as computed
+/// from it (kept beside it, so that the hot path reads it without a
+/// division by the mass).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Depth {
     pub z: f64,
-    pub vz: f64,
+    vz: f64,
+    pzq: i64,
     pub shell_z: f32,
 }
 
@@ -104,12 +122,22 @@ impl DepthData for Depth {
         self.shell_z
     }
     #[inline(always)]
+    fn pzq(&self) -> i64 {
+        self.pzq
+    }
+    #[inline(always)]
     fn set_z(&mut self, z: f64) {
         self.z = z;
     }
     #[inline(always)]
-    fn set_vz(&mut self, vz: f64) {
-        self.vz = vz;
+    fn set_pzq(&mut self, pzq: i64, inverse_mass: f64) {
+        self.pzq = pzq;
+        self.vz = pzq as f64 * crate::disk::PX_UNIT * inverse_mass;
+    }
+    #[inline(always)]
+    fn reverse_z(&mut self) {
+        self.pzq = -self.pzq;
+        self.vz = -self.vz;
     }
     #[inline(always)]
     fn set_shell_z(&mut self, z: f32) {

@@ -169,18 +169,12 @@ fn initial_spheres<K: ParticleKind, D: Dim, R: rand::Rng>(
             let vz: f64 = rng.sample::<f64, _>(StandardNormal) * sd;
             let mut d: Disk<D> = Disk { x, y, vy, t: 0.0, pxq: px_to_fixed(kind.mass(k) * vx), ..Default::default() };
             d.depth.set_z(z);
-            d.depth.set_vz(vz);
+            d.depth.set_pzq(px_to_fixed(kind.mass(k) * vz), kind.inverse_mass(k));
             d
         })
         .collect();
     zero_momentum_x(&mut disks);
-    // the mean z momentum out (to round-off: v_z is not in fixed point)
-    let total_mass: f64 = (0..p.n).map(|k| kind.mass(k)).sum();
-    let pz: f64 = disks.iter().enumerate().map(|(k, d)| kind.mass(k) * d.depth.vz()).sum();
-    for d in disks.iter_mut() {
-        let vz = d.depth.vz();
-        d.depth.set_vz(vz - pz / total_mass);
-    }
+    zero_momentum_z(&mut disks, &kind);
     for (k, d) in disks.iter_mut().enumerate() {
         d.id = k as u32;
         d.partner = EV_NONE;
@@ -277,7 +271,7 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
             .map(|(k, (s, &(z, vz)))| {
                 let mut d: Disk<D> = given_record(kind, k, s);
                 d.depth.set_z(z);
-                d.depth.set_vz(vz);
+                d.depth.set_pzq(px_to_fixed(kind.mass(k) * vz), kind.inverse_mass(k));
                 d
             })
             .collect());
@@ -349,6 +343,21 @@ fn zero_momentum_x<D: Dim>(disks: &mut [Disk<D>]) {
     let remainder = total.rem_euclid(n) as usize;
     for (k, d) in disks.iter_mut().enumerate() {
         d.pxq -= mean as i64 + i64::from(k < remainder);
+    }
+}
+
+/// The same for the z momentum of spheres (nothing in 2D), v_z following.
+fn zero_momentum_z<K: ParticleKind, D: Dim>(disks: &mut [Disk<D>], kind: &K) {
+    let n = disks.len() as i128;
+    if !D::THREE || n == 0 {
+        return;
+    }
+    let total: i128 = disks.iter().map(|d| d.depth.pzq() as i128).sum();
+    let mean = total.div_euclid(n);
+    let remainder = total.rem_euclid(n) as usize;
+    for (k, d) in disks.iter_mut().enumerate() {
+        let pzq = d.depth.pzq() - (mean as i64 + i64::from(k < remainder));
+        d.depth.set_pzq(pzq, kind.inverse_mass(k));
     }
 }
 

@@ -659,6 +659,17 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         self.momentum_x_exact() as f64 * PX_UNIT
     }
 
+    /// Total z momentum of spheres in the engine's fixed-point units, exact
+    /// (0 in 2D): conserved bit for bit when the depth is periodic.
+    pub fn momentum_z_exact(&self) -> i128 {
+        self.state.disks.disks.iter().map(|d| d.depth.pzq() as i128).sum()
+    }
+
+    /// Total z momentum Σ m v_z (0 in 2D).
+    pub fn momentum_z(&self) -> f64 {
+        self.momentum_z_exact() as f64 * PX_UNIT
+    }
+
     /// |E - E0 - injected + dissipated| / |E0|: zero up to round-off.
     pub fn ledger_error(&self) -> f64 {
         let c = &self.state.counters;
@@ -890,9 +901,8 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
                 let z = if code == EV_FRONT { r } else { self.depth - r };
                 let before = [self.vx(i), self.disk(i).vy];
                 let d = self.disk_mut(i);
-                let vz = d.depth.vz();
                 d.depth.set_z(z);
-                d.depth.set_vz(-vz);
+                d.depth.reverse_z();
                 d.count = d.count.wrapping_add(1);
                 self.state.counters.wall_collisions += 1;
                 let wall = if code == EV_FRONT { Wall::Front } else { Wall::Back };
@@ -1077,13 +1087,14 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             rotational_lost = 0.5 * ((ia * wa * wa + ib * wb * wb) - (ia * wa2 * wa2 + ib * wb2 * wb2));
         }
         let jxq = px_to_fixed(jx);
+        let jzq = if D::THREE { px_to_fixed(jz) } else { 0 };
         {
             let a = self.disk_mut(i);
             a.pxq += jxq;
             a.vy += jy * inv_a;
             if D::THREE {
-                let vz = a.depth.vz();
-                a.depth.set_vz(vz + jz * inv_a);
+                let pzq = a.depth.pzq() + jzq;
+                a.depth.set_pzq(pzq, inv_a);
             }
             a.count = a.count.wrapping_add(1);
         }
@@ -1092,13 +1103,13 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             b.pxq -= jxq;
             b.vy -= jy * inv_b;
             if D::THREE {
-                let vz = b.depth.vz();
-                b.depth.set_vz(vz - jz * inv_b);
+                let pzq = b.depth.pzq() - jzq;
+                b.depth.set_pzq(pzq, inv_b);
             }
             b.count = b.count.wrapping_add(1);
         }
         // the virial r_ij · J_i, with J_i's x part as booked (fixed point)
-        observer.pair_collision(self.state.now, dx * (jxq as f64 * PX_UNIT) + dy * jy + dz * jz);
+        observer.pair_collision(self.state.now, dx * (jxq as f64 * PX_UNIT) + dy * jy + dz * (jzq as f64 * PX_UNIT));
         let (vxa, vxb) = (self.vx(i), self.vx(j));
         let (vya, vyb) = (self.disk(i).vy, self.disk(j).vy);
         let mut kinetic_after = ma * vxa * vxa + ma * vya * vya + mb * vxb * vxb + mb * vyb * vyb;

@@ -61,15 +61,20 @@ impl Observer<Monodisperse, Three> for Virial {
     }
 }
 
-/// Total momentum (x from the exact fixed point, y and z summed).
+/// Total momentum (x and z from the exact fixed point, y summed).
 fn momentum(s: &Spheres) -> [f64; 3] {
     let t = s.time();
-    let mut p = [s.momentum_x(), 0.0, 0.0];
+    let mut p = [s.momentum_x(), 0.0, s.momentum_z()];
     for i in 0..s.n() {
         p[1] += s.state_at(i, t).vy;
-        p[2] += s.depth_at(i, t).1;
     }
     p
+}
+
+/// Σ m v_z summed from the spheres' velocities (not from the engine's
+/// fixed-point sum), to check that v_z is what the fixed point says.
+fn momentum_z_from_velocities(s: &Spheres) -> f64 {
+    (0..s.n()).map(|i| s.depth_at(i, s.time()).1).sum()
 }
 
 #[test]
@@ -82,11 +87,13 @@ fn elastic_spheres_keep_energy_momentum_and_never_overlap() {
         let mut v = Virial::default();
         s.run(Stop::PairCollisions(collisions), &mut v).unwrap();
         assert!(s.ledger_error() < 1e-10, "phi {phi}: ledger {:e}", s.ledger_error());
+        // both horizontal momenta exact in the periodic cube (x and z in
+        // fixed point); y summed in floating point, to round-off
         assert_eq!(s.momentum_x_exact(), 0, "phi {phi}");
+        assert_eq!(s.momentum_z_exact(), 0, "phi {phi}");
+        assert!(momentum_z_from_velocities(&s).abs() < 1e-10, "phi {phi}: v_z does not follow p_z");
         let p = momentum(&s);
-        for a in 1..3 {
-            assert!((p[a] - p0[a]).abs() < 1e-9, "phi {phi}: momentum {a} {} -> {}", p0[a], p[a]);
-        }
+        assert!((p[1] - p0[1]).abs() < 1e-9, "phi {phi}: momentum y {} -> {}", p0[1], p[1]);
         let audit = audit_min_distance(&s);
         assert!(audit > 1.0 - 1e-9, "phi {phi}: two spheres {audit} apart");
         assert!((s.min_distance() - audit).abs() < 1e-12 || s.min_distance() > audit, "the grid missed a pair");
@@ -131,8 +138,11 @@ fn erf(x: f64) -> f64 {
     if x >= 0.0 { 1.0 - erfc } else { erfc - 1.0 }
 }
 
-/// Blocks of the equilibrium measurement.
-const BLOCKS: u64 = 10;
+/// Blocks of the equilibrium measurement: 20, so that the standard error
+/// estimated from them is itself good to about 16% (10 blocks left it at
+/// 24%, and at φ = 0.45 a realisation whose error came out high failed the
+/// check that the statistics resolve Z under 1%).
+const BLOCKS: u64 = 20;
 
 /// How far Carnahan–Starling's Z and contact value may lie from the hard
 /// spheres' true ones at φ ≤ 0.45: 0.4%. CS lies below the equation of
@@ -163,7 +173,7 @@ fn carnahan_starling(phi: f64) -> (f64, f64) {
 ///   snapshot are independent up to the constraint Σp = 0);
 /// - the pressure from the collisional virial, Z = 1 + Σ r·J / (3 N T t),
 ///   against Carnahan–Starling within CS's model error (0.4%) plus 3
-///   standard errors of 10 blocks, and that sum under the 1%;
+///   standard errors of 20 blocks, and that sum under the 1%;
 /// - the pair collision rate per sphere against Enskog's ν/2 = 2 n σ² g(σ)
 ///   √(π T/m) with the CS g(σ), to the same tolerance (exact in
 ///   equilibrium given the true contact value, so the model error is CS's);
@@ -186,7 +196,7 @@ fn elastic_spheres_reach_maxwell_carnahan_starling_and_enskog() {
         let ks = ks_gaussian(components, temperature);
         assert!(ks < 1.95 / ((3 * n) as f64).sqrt(), "phi {phi}: KS distance {ks}");
 
-        // 10 blocks of 4 × 10^4 collisions: Z and the rate per block, their
+        // 20 blocks of 4 × 10^4 collisions: Z and the rate per block, their
         // means and standard errors
         let (t0, c0) = (s.time(), s.counters().pair_collisions);
         let mut v = Virial::default();
@@ -277,6 +287,8 @@ fn inelastic_spheres_cool_by_haff_s_law() {
     let tolerance = 0.02 + 3.0 * (2.0 / (3.0 * n as f64)).sqrt();
     assert!(worst < tolerance, "Haff: worst relative deviation {worst} (tolerance {tolerance})");
     assert!(s.ledger_error() < 1e-10, "ledger {:e}", s.ledger_error());
+    // inelastic pairs move momentum too: both periodic directions exact
+    assert_eq!((s.momentum_x_exact(), s.momentum_z_exact()), (0, 0));
 }
 
 /// Spheres in a closed box under gravity (thermal base, elastic top,
@@ -432,6 +444,11 @@ fn an_elastic_binary_mixture_of_spheres_shares_its_energy_equally() {
     assert!((mean - 1.0).abs() < 3.0 * error, "T_large / T_small = {mean} ± {error}");
     assert!(error < 0.02, "the snapshots resolve the ratio to {error}");
     assert!(s.ledger_error() < 1e-10);
+    // unequal masses: both periodic momenta stay exactly zero, and Σ m v_z
+    // from the velocities agrees with the fixed point to round-off
+    assert_eq!((s.momentum_x_exact(), s.momentum_z_exact()), (0, 0));
+    let pz: f64 = (0..n).map(|i| s.kind().mass(i) * s.depth_at(i, s.time()).1).sum();
+    assert!(pz.abs() < 1e-10, "Σ m v_z = {pz:e}");
     let pairs = s.species_pair_collisions();
     assert_eq!(pairs.iter().sum::<u64>(), s.counters().pair_collisions);
     assert!(pairs[1] > 0 && pairs[3] > 0 && pairs[0] > 0, "{pairs:?}");
@@ -615,7 +632,7 @@ fn a_cube_of_inelastic_spheres_keeps_its_fingerprint() {
         .into_iter()
         .chain(states.iter().flat_map(|(_, v)| v.map(f64::to_bits)));
     let print = fnv(words);
-    assert_eq!(print, 0x5d21_b78d_5b92_7abc, "3D fingerprint {print:#018x}");
+    assert_eq!(print, 0x6fb6_f58d_6a1b_cac5, "3D fingerprint {print:#018x}");
 }
 
 /// Given positions and velocities of spheres: a running box's state read

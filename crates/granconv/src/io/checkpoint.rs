@@ -15,8 +15,8 @@ const MAGIC: &[u8; 8] = b"GRANCKPT";
 /// per-disk arrays as one set, granconv-engine 0.1; 4: the set holds the
 /// spins of rough disks; 5: the roll series keeps J(x) of every block; 6:
 /// 3D runs, the saved engine names its dimension and the samplers hold the
-/// depth's sums).
-pub const FORMAT_VERSION: u32 = 6;
+/// depth's sums; 7: a sphere's record holds its z momentum in fixed point).
+pub const FORMAT_VERSION: u32 = 7;
 const HEADER: usize = 8 + 4 + 8 + 4;
 
 #[derive(Debug, thiserror::Error)]
