@@ -492,3 +492,90 @@ fn a_run_of_spheres_writes_its_files_starts_from_spheres_and_refuses_disks() {
     with.extend(spheres);
     refused(&with, "`system.area_fraction`: is the packing of disks");
 }
+
+/// A fully periodic box from a config (`walls.bottom = walls.top =
+/// "periodic"`, periodic sides, and depth in 3D; Fr = 0), in 2D and 3D: no
+/// wall anywhere, so every row of an elastic gas's grid holds the mean
+/// density within 5 block errors of the 20 windows (Student's t with 19
+/// degrees of freedom over 20 rows: a correct run fails about once in 600),
+/// while the same gas between elastic bottom and top walls has its contact
+/// layers, a row next to a wall off the mean by more. The energy is kept to
+/// 10⁻¹⁰, Σ p_x is exactly 0, no two overlap, the LAMMPS dump's box is `pp`
+/// in y, and a given initial state is refused (its checks know periodic x
+/// and z, not y) leaving nothing behind.
+#[test]
+fn a_fully_periodic_box_has_no_walls_in_2d_and_3d() {
+    let tmp = tempfile::tempdir().unwrap();
+    // the largest |row mean − mean| / block error over the grid's rows
+    let flatness = |dir: &Path| -> f64 {
+        let file = std::fs::File::open(dir.join("fields.npz")).unwrap();
+        let mut npz = ndarray_npy::NpzReader::new(file).unwrap();
+        let w: ndarray::Array3<f64> = npz.by_name("window_density").unwrap();
+        let (windows, ny, _) = w.dim();
+        assert_eq!(windows, 20);
+        let rows = w.mean_axis(ndarray::Axis(2)).unwrap();
+        let all = rows.mean().unwrap();
+        (0..ny)
+            .map(|y| {
+                let r = rows.column(y);
+                let m = r.mean().unwrap();
+                let sd = (r.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (windows - 1) as f64).sqrt();
+                (m - all).abs() / (sd / (windows as f64).sqrt())
+            })
+            .fold(0.0, f64::max)
+    };
+    for three_d in [false, true] {
+        for periodic in [true, false] {
+            let wall = if periodic { "periodic" } else { "elastic" };
+            let out = tmp.path().join(format!("{three_d}-{wall}"));
+            let (bottom, top) = (format!("walls.bottom={wall}"), format!("walls.top={wall}"));
+            let mut args = vec!["run", "--out", out.to_str().unwrap(), "-q", "--no-plots"];
+            for s in [
+                "system.n=400",
+                "system.froude=0",
+                "walls.sides=periodic",
+                "collisions.qn=0",
+                "run.cycles=20",
+                "run.warmup_cycles=2",
+                "run.cycle=20",
+                "measure.snapshot_every=20",
+                &bottom,
+                &top,
+            ] {
+                args.extend(["--set", s]);
+            }
+            if three_d {
+                for s in ["system.dimensions=3", "system.depth_ratio=1", "walls.depth=periodic", "measure.grid=[8, 8]"]
+                {
+                    args.extend(["--set", s]);
+                }
+            }
+            ok(&granconv(&args));
+            let z = flatness(&out);
+            if periodic {
+                assert!(z < 5.0, "3D {three_d}: a row of the periodic box is {z:.2} block errors off the mean");
+                let s = read_summary(&out);
+                let e = &s["energy"];
+                let (e0, e1) = (e["initial"].as_f64().unwrap(), e["final"].as_f64().unwrap());
+                assert!(((e1 - e0) / e0).abs() < 1e-10, "{e0} {e1}");
+                assert_eq!(s["momentum_x"].as_f64().unwrap(), 0.0);
+                assert!(s["min_distance"].as_f64().unwrap() > 1.0 - 1e-9);
+                let dump = std::fs::read_to_string(out.join("snapshots.lammpstrj")).unwrap();
+                assert!(dump.contains("ITEM: BOX BOUNDS pp pp pp\n"), "{}", &dump[..200]);
+                // a given state is refused, nothing written
+                let refused = tmp.path().join(format!("{three_d}-refused"));
+                let mut again = args.clone();
+                again[2] = refused.to_str().unwrap();
+                again.extend(["--from", out.to_str().unwrap()]);
+                let r = granconv(&again);
+                let err = String::from_utf8_lossy(&r.stderr);
+                assert_eq!(r.status.code(), Some(2), "{err}");
+                assert!(err.contains("starts from its own random state"), "{err}");
+                assert_eq!(err.trim().lines().count(), 1, "{err}");
+                assert!(!refused.exists(), "nothing left behind");
+            } else {
+                assert!(z > 5.0, "3D {three_d}: the walls' contact layers must show: {z:.2} block errors");
+            }
+        }
+    }
+}

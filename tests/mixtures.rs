@@ -46,6 +46,40 @@ fn a_mixture_run_writes_its_species_and_snapshots_with_radius_type_and_spin() {
     assert!(rows.iter().filter(|r| r.split(' ').nth(1) == Some("2")).all(|r| r.split(' ').nth(8) == Some("1")));
 }
 
+/// Rough spheres through `granconv run`: κ = 2/5 by default in 3D, the
+/// spins 3-vectors written as `omegax omegay omegaz` (OVITO's names), the
+/// rotational temperature over three degrees of freedom in the summary,
+/// and the ledger closed with the spins' energy in it.
+#[test]
+fn a_run_of_rough_spheres_writes_three_spin_components_and_books_their_energy() {
+    let tmp = tempfile::tempdir().unwrap();
+    let config = tmp.path().join("rough.toml");
+    let text = "[system]\ndimensions = 3\nn = 400\ndepth = 4\n[collisions]\nqn = 10\ntangential = 0.3\n[run]\ncycle = 20\nwarmup_cycles = 0\ncycles = 2\n[measure]\nsnapshot_every = 1\ngrid = [6, 6]\ncirculation_grid = [6, 6]\ncorrelation_grid = [3, 3]\n";
+    std::fs::write(&config, text).unwrap();
+    let out = tmp.path().join("run");
+    ok(&granconv(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap(), "-q", "--no-plots"]));
+    let s = summary_without_timings(&out);
+    assert_eq!(s["config"]["collisions"]["inertia"], 0.4, "a solid sphere's κ by default");
+    let t_rot = s["mixture"]["rotational_temperature"].as_f64().unwrap();
+    assert!(t_rot > 0.0, "{t_rot}");
+    assert!(s["energy"]["ledger_error"].as_f64().unwrap() < 1e-9);
+    let dump = std::fs::read_to_string(out.join("snapshots.lammpstrj")).unwrap();
+    assert!(dump.contains("ITEM: ATOMS id type x y z vx vy vz radius mass omegax omegay omegaz"), "{}", &dump[..400]);
+    let last = dump.rfind("ITEM: ATOMS").unwrap();
+    let rows: Vec<Vec<f64>> =
+        dump[last..].lines().skip(1).map(|l| l.split(' ').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.len(), 400);
+    // every component turns, and the last frame (the run's end) holds the
+    // spins' energy the summary reports, Σ (I/2)|ω|² with I = 0.4 m R²
+    for k in 10..13 {
+        assert!(rows.iter().filter(|r| r[k] != 0.0).count() == 400, "column {k}");
+    }
+    let e: f64 = rows.iter().map(|r| 0.2 * r[9] * r[8] * r[8] * (r[10] * r[10] + r[11] * r[11] + r[12] * r[12])).sum();
+    let want = s["mixture"]["rotational_energy"].as_f64().unwrap();
+    assert!((e / want - 1.0).abs() < 1e-12, "{e} {want}");
+    assert_eq!(s["mixture"]["species"][0]["name"], "spheres");
+}
+
 #[test]
 fn one_smooth_unit_species_written_out_gives_the_default_results_bit_for_bit() {
     let tmp = tempfile::tempdir().unwrap();
@@ -73,5 +107,5 @@ fn granconv_config_comments_the_species_keys() {
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(text.matches("[[species]]").count(), 2, "{text}");
     assert!(text.contains("fraction = 0.1") && text.contains("# number fraction"), "{text}");
-    assert!(text.contains("tangential = 0.0") && text.contains("# rough disks: β"), "{text}");
+    assert!(text.contains("tangential = 0.0") && text.contains("# rough disks or spheres: β"), "{text}");
 }

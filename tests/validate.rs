@@ -29,6 +29,7 @@ fn quick_validation_passes_and_writes_its_table_and_figures() {
         "thermal-wall",
         "spheres-equilibrium",
         "spheres-haff",
+        "spheres-rough-cooling",
     ] {
         assert!(md.contains(check), "{check} missing from the table");
         assert!(out.join(format!("{check}.png")).exists() && out.join(format!("{check}.svg")).exists());

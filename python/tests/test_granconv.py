@@ -428,6 +428,22 @@ def test_a_run_of_spheres_writes_3d_snapshots_that_gsd_and_ovito_read_and_depth_
     assert "T_z" in profiles.columns and "volume_fraction" in profiles.columns
 
 
+def test_rough_spheres_write_their_3_vector_spins_and_moments_to_gsd_as_hoomd_names_them(tmp_path):
+    gsd_hoomd = _need("gsd.hoomd")
+    cfg = granconv.Config(SPHERES).set("collisions.tangential", 0.3).set("measure.snapshot_format", "gsd")
+    run = granconv.run(cfg, tmp_path / "rough", progress=False, plots=False)
+    assert run.summary["config"]["collisions"]["inertia"] == 0.4
+    energy = run.summary["mixture"]["rotational_energy"]
+    with gsd_hoomd.open(run.path / "snapshots.gsd", "r") as traj:
+        frame = traj[-1]
+        # a solid unit sphere: I = (2/5) m R² = 0.1 about every axis
+        assert np.allclose(frame.particles.moment_inertia, 0.1)
+        w = frame.log["particles/angular_velocity"]
+        assert w.shape == (400, 3) and np.all(w != 0)
+        # the last frame is the run's end: its spins hold the energy the summary reports
+        assert abs(0.5 * 0.1 * (w ** 2).sum() / energy - 1) < 1e-12
+
+
 def test_a_step_by_step_simulation_of_spheres_gives_n_by_3_arrays():
     sim = granconv.Simulation(SPHERES)
     sim.advance(collisions=2000)

@@ -59,9 +59,109 @@ pub fn tangential_impulse(reduced_mass: f64, gt: f64, tangential: f64, inertia: 
     -(1.0 + tangential) * reduced_mass * inertia / (1.0 + inertia) * gt
 }
 
+/// The cross product a × b.
+#[inline(always)]
+pub fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// The tangential impulse of rough spheres (docs/MODEL.md, "Rough
+/// spheres"), the 3D form of [`tangential_impulse`]: with n the unit vector
+/// from sphere 2 to sphere 1, v12 = c1 − c2 and s = R1 ω1 + R2 ω2, the
+/// contact points' relative velocity is g = v12 − s × n and its tangential
+/// part g_t = g − (g·n) n. Sphere 1 gets J_t = −(1 + β) μ κ/(1 + κ) g_t
+/// (sphere 2 −J_t) and each spin changes by Δω_k = −R_k (n × J_t) / I_k:
+/// then g_t becomes −β g_t, momentum and angular momentum (about any point)
+/// are conserved, and the energy lost is (1 − β²) μ κ/(1 + κ) |g_t|² / 2.
+/// Returns (J_t, n × J_t). In the plane (n_z = 0, ω along z) it is
+/// [`tangential_impulse`] along t = (−n_y, n_x).
+#[inline(always)]
+pub fn rough_sphere_impulse(
+    n: [f64; 3],
+    v12: [f64; 3],
+    s: [f64; 3],
+    reduced_mass: f64,
+    tangential: f64,
+    inertia: f64,
+) -> ([f64; 3], [f64; 3]) {
+    let sxn = cross(s, n);
+    let g = [v12[0] - sxn[0], v12[1] - sxn[1], v12[2] - sxn[2]];
+    let gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+    let k = -(1.0 + tangential) * reduced_mass * inertia / (1.0 + inertia);
+    let j = [k * (g[0] - gn * n[0]), k * (g[1] - gn * n[1]), k * (g[2] - gn * n[2])];
+    (j, cross(n, j))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One rough-sphere contact with unequal masses, radii and every
+    /// component of the spins: after it the contact points' tangential
+    /// slip is −β times what it was, the normal part untouched, momentum
+    /// and angular momentum about the origin kept, and the energy lost the
+    /// stated amount; at β = −1 nothing changes.
+    #[test]
+    fn a_rough_sphere_contact_reverses_the_slip_by_beta_and_keeps_both_momenta() {
+        let (m1, m2, r1, r2, kappa) = (1.0, 2.5, 0.5, 0.8, 0.4);
+        let n = {
+            let v = [0.3f64, -0.5, 0.81];
+            let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+            [v[0] / l, v[1] / l, v[2] / l]
+        };
+        // centre 1 at R n from the origin, centre 2 at -(r2) n: touching
+        let (c1, c2) = ([r1 * n[0], r1 * n[1], r1 * n[2]], [-r2 * n[0], -r2 * n[1], -r2 * n[2]]);
+        let (v1, v2) = ([0.2, 0.7, -0.4], [-0.6, 0.1, 0.9]);
+        let (w1, w2) = ([1.1, -0.3, 0.6], [-0.2, 0.8, 0.5]);
+        let (i1, i2) = (kappa * m1 * r1 * r1, kappa * m2 * r2 * r2);
+        let mu = reduced_mass(m1, m2);
+        let add = |a: [f64; 3], b: [f64; 3], c: f64| [a[0] + c * b[0], a[1] + c * b[1], a[2] + c * b[2]];
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let slip = |v1: [f64; 3], v2: [f64; 3], w1: [f64; 3], w2: [f64; 3]| {
+            // contact point velocities: v + ω × (point − centre)
+            let p1 = add(v1, cross(w1, [-r1 * n[0], -r1 * n[1], -r1 * n[2]]), 1.0);
+            let p2 = add(v2, cross(w2, [r2 * n[0], r2 * n[1], r2 * n[2]]), 1.0);
+            let g = add(p1, p2, -1.0);
+            add(g, n, -dot(g, n))
+        };
+        let momentum = |v1: [f64; 3], v2: [f64; 3]| add(v1.map(|x| m1 * x), v2, m2);
+        let angular = |v1: [f64; 3], v2: [f64; 3], w1: [f64; 3], w2: [f64; 3]| {
+            let l1 = add(cross(c1, v1).map(|x| m1 * x), w1, i1);
+            let l2 = add(cross(c2, v2).map(|x| m2 * x), w2, i2);
+            add(l1, l2, 1.0)
+        };
+        let energy = |v1: [f64; 3], v2: [f64; 3], w1: [f64; 3], w2: [f64; 3]| {
+            0.5 * (m1 * dot(v1, v1) + m2 * dot(v2, v2) + i1 * dot(w1, w1) + i2 * dot(w2, w2))
+        };
+        for beta in [-1.0, -0.5, 0.0, 0.5, 1.0] {
+            let v12 = add(v1, v2, -1.0);
+            let s = add(w1.map(|x| r1 * x), w2, r2);
+            let (j, nxj) = rough_sphere_impulse(n, v12, s, mu, beta, kappa);
+            assert!(dot(j, n).abs() < 1e-15, "J_t is tangential");
+            let (u1, u2) = (add(v1, j, 1.0 / m1), add(v2, j, -1.0 / m2));
+            let (o1, o2) = (add(w1, nxj, -r1 / i1), add(w2, nxj, -r2 / i2));
+            let (g0, g1) = (slip(v1, v2, w1, w2), slip(u1, u2, o1, o2));
+            for a in 0..3 {
+                assert!((g1[a] + beta * g0[a]).abs() < 1e-14, "β = {beta}: slip {g0:?} -> {g1:?}");
+            }
+            assert!((dot(add(u1, u2, -1.0), n) - dot(v12, n)).abs() < 1e-15, "normal part kept");
+            let (p0, p1) = (momentum(v1, v2), momentum(u1, u2));
+            let (l0, l1) = (angular(v1, v2, w1, w2), angular(u1, u2, o1, o2));
+            for a in 0..3 {
+                assert!((p1[a] - p0[a]).abs() < 1e-14 && (l1[a] - l0[a]).abs() < 1e-14, "β = {beta}: P, L");
+            }
+            let lost = energy(v1, v2, w1, w2) - energy(u1, u2, o1, o2);
+            let expected = 0.5 * (1.0 - beta * beta) * mu * kappa / (1.0 + kappa) * dot(g0, g0);
+            assert!((lost - expected).abs() < 1e-14, "β = {beta}: lost {lost}, expected {expected}");
+        }
+        // in the plane it is the disks' rule
+        let (n2, v12, s) = ([0.6, -0.8, 0.0], [0.3, 0.2, 0.0], [0.0, 0.0, 0.7]);
+        let (j, nxj) = rough_sphere_impulse(n2, v12, s, 0.5, 0.3, 0.5);
+        let (t, gt) = ([0.8, 0.6], 0.3 * 0.8 + 0.2 * 0.6 - 0.7);
+        let jt = tangential_impulse(0.5, gt, 0.3, 0.5);
+        assert!((j[0] - jt * t[0]).abs() < 1e-15 && (j[1] - jt * t[1]).abs() < 1e-15 && j[2] == 0.0);
+        assert!((nxj[2] - jt).abs() < 1e-15, "n × J_t = J_t ẑ");
+    }
 
     #[test]
     fn head_on_collision_reverses_and_damps_the_normal_velocity() {

@@ -30,6 +30,83 @@ pub trait DepthData:
     fn set_shell_z(&mut self, z: f32);
 }
 
+/// A rough particle's angular velocity: a scalar ω about z for a disk
+/// (one rotational degree of freedom), a 3-vector for a sphere (three).
+pub trait SpinData:
+    Copy + Clone + std::fmt::Debug + Default + PartialEq + Send + Sync + Serialize + DeserializeOwned
+{
+    /// The rotational degrees of freedom: 1 (disk) or 3 (sphere).
+    const ROTATIONS: usize;
+    /// |ω|².
+    fn squared(&self) -> f64;
+    /// c |ω|², as c · ω · ω for a disk (the order of its products kept, so
+    /// that the 2D sums stay the same bits).
+    fn scaled_square(&self, c: f64) -> f64;
+    /// ω as a 3-vector (a disk's is (0, 0, ω)).
+    fn vector(&self) -> [f64; 3];
+    /// The spin of a 3-vector (a disk takes its z component).
+    fn from_vector(w: [f64; 3]) -> Self;
+    /// The spin whose components are drawn one after another from `draw`
+    /// (once for a disk, three times, x y z, for a sphere).
+    fn draw(draw: impl FnMut() -> f64) -> Self;
+    /// The bits of every component, for fingerprints.
+    fn bits(&self) -> impl Iterator<Item = u64>;
+}
+
+impl SpinData for f64 {
+    const ROTATIONS: usize = 1;
+    #[inline(always)]
+    fn squared(&self) -> f64 {
+        self * self
+    }
+    #[inline(always)]
+    fn scaled_square(&self, c: f64) -> f64 {
+        c * self * self
+    }
+    #[inline(always)]
+    fn vector(&self) -> [f64; 3] {
+        [0.0, 0.0, *self]
+    }
+    #[inline(always)]
+    fn from_vector(w: [f64; 3]) -> Self {
+        w[2]
+    }
+    fn draw(mut draw: impl FnMut() -> f64) -> Self {
+        draw()
+    }
+    fn bits(&self) -> impl Iterator<Item = u64> {
+        std::iter::once(self.to_bits())
+    }
+}
+
+impl SpinData for [f64; 3] {
+    const ROTATIONS: usize = 3;
+    #[inline(always)]
+    fn squared(&self) -> f64 {
+        self[0] * self[0] + self[1] * self[1] + self[2] * self[2]
+    }
+    #[inline(always)]
+    fn scaled_square(&self, c: f64) -> f64 {
+        c * self.squared()
+    }
+    #[inline(always)]
+    fn vector(&self) -> [f64; 3] {
+        *self
+    }
+    #[inline(always)]
+    fn from_vector(w: [f64; 3]) -> Self {
+        w
+    }
+    fn draw(mut draw: impl FnMut() -> f64) -> Self {
+        let x = draw();
+        let y = draw();
+        [x, y, draw()]
+    }
+    fn bits(&self) -> impl Iterator<Item = u64> {
+        self.map(f64::to_bits).into_iter()
+    }
+}
+
 /// A dimension, 2 or 3 (see the module doc).
 pub trait Dim: Copy + Clone + std::fmt::Debug + Default + PartialEq + Send + Sync + 'static {
     /// The number of dimensions, 2 or 3.
@@ -39,6 +116,8 @@ pub trait Dim: Copy + Clone + std::fmt::Debug + Default + PartialEq + Send + Syn
     const THREE: bool = Self::D == 3;
     /// The record's third coordinate ([`NoDepth`] or [`Depth`]).
     type Depth: DepthData;
+    /// A rough particle's spin: `f64` (ω about z) in 2D, `[f64; 3]` in 3D.
+    type Spin: SpinData;
     /// "disk" or "sphere", for messages.
     const PARTICLE: &'static str;
 }
@@ -54,12 +133,14 @@ pub struct Three;
 impl Dim for Two {
     const D: usize = 2;
     type Depth = NoDepth;
+    type Spin = f64;
     const PARTICLE: &'static str = "disk";
 }
 
 impl Dim for Three {
     const D: usize = 3;
     type Depth = Depth;
+    type Spin = [f64; 3];
     const PARTICLE: &'static str = "sphere";
 }
 

@@ -53,7 +53,7 @@ pub mod simulation;
 pub mod state;
 
 pub use boundary::Wall;
-pub use dim::{Depth, DepthBox, Dim, NoDepth, Three, Two};
+pub use dim::{Depth, DepthBox, Dim, NoDepth, SpinData, Three, Two};
 pub use disk::{Disk, DiskState};
 pub use init::InitError;
 pub use kind::{Grain, Mixture, Monodisperse, ParticleKind, PerDiskMass, Roughness, WallSpin};

@@ -21,8 +21,10 @@
 
 use crate::boundary::{HorizontalWall, Side, SideWalls, Wall};
 use crate::calendar::Calendar;
-use crate::collision::{Contact, normal_impulse, normal_impulse_size, reduced_mass, tangential_impulse};
-use crate::dim::{DepthBox, DepthData, Dim, Two};
+use crate::collision::{
+    Contact, normal_impulse, normal_impulse_size, reduced_mass, rough_sphere_impulse, tangential_impulse,
+};
+use crate::dim::{DepthBox, DepthData, Dim, SpinData, Two};
 use crate::disk::{
     Disk, DiskState, EV_BACK, EV_BOTTOM, EV_FRONT, EV_LEFT, EV_NONE, EV_RECHECK, EV_RIGHT, EV_TOP, EventCache,
     EventView, PX_UNIT, px_to_fixed,
@@ -262,14 +264,10 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     /// (`Simulation::<Monodisperse, Three>::build(params, Monodisperse)` for
     /// spheres): random non-overlapping positions, Maxwellian velocities,
     /// total P_x exactly zero. Refused, naming the parameter, when the box
-    /// does not fit the dimension (`Params::check_geometry`) or the kind
-    /// has what this dimension lacks (rough spheres: not yet).
+    /// does not fit the dimension (`Params::check_geometry`).
     pub fn build(params: Params, kind: K) -> Result<Self, InitError> {
         kind.check(params.n).map_err(InitError::BadKind)?;
         params.check_geometry::<D>(Self::cell_side(&params, &kind)).map_err(InitError::BadGeometry)?;
-        if D::THREE && kind.roughness().is_some() {
-            return Err(InitError::BadKind("rough spheres are not available in 3D yet: smooth ones only".into()));
-        }
         let mut rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
         let (disks, kind) = init::initial_disks::<K, D, _>(&params, kind, &mut rng)?;
         Ok(Simulation::start(params, disks, kind, rng))
@@ -283,9 +281,6 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     pub fn from_states(params: Params, kind: K, states: &[DiskState], depth: &[(f64, f64)]) -> Result<Self, InitError> {
         kind.check(params.n).map_err(InitError::BadKind)?;
         params.check_geometry::<D>(Self::cell_side(&params, &kind)).map_err(InitError::BadGeometry)?;
-        if D::THREE && kind.roughness().is_some() {
-            return Err(InitError::BadKind("rough spheres are not available in 3D yet: smooth ones only".into()));
-        }
         let disks = init::given_disks::<K, D>(&params, &kind, states, depth)?;
         let rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
         Ok(Simulation::start(params, disks, kind, rng))
@@ -324,13 +319,15 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         let n = params.n;
         let last_collision = if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() };
         let mut rng = rng;
-        // rough disks start with thermal spins, ω ~ N(0, T/I)
+        // rough particles start with thermal spins, each component
+        // ω_a ~ N(0, T/I)
         let spins = match kind.roughness() {
             Some(rough) => (0..n)
                 .map(|k| {
                     let r = kind.radius(k);
                     let inertia = rough.inertia * kind.mass(k) * r * r;
-                    rng.sample::<f64, _>(rand_distr::StandardNormal) * (params.wall_temperature / inertia).sqrt()
+                    let sd = (params.wall_temperature / inertia).sqrt();
+                    D::Spin::draw(|| rng.sample::<f64, _>(rand_distr::StandardNormal) * sd)
                 })
                 .collect(),
             None => Vec::new(),
@@ -581,17 +578,24 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         &self.state.species_pairs
     }
 
-    /// Angular velocity of disk i (0 for smooth disks; spins do not change
-    /// in free flight).
+    /// Angular velocity of particle i: ω about z for a disk, the 3-vector
+    /// ω for a sphere (0 for smooth kinds; spins do not change in free
+    /// flight).
     #[inline]
-    pub fn spin(&self, i: usize) -> f64 {
+    pub fn spin(&self, i: usize) -> D::Spin {
         match self.kind().roughness() {
-            None => 0.0,
+            None => D::Spin::default(),
             Some(_) => self.state.disks.spins[i],
         }
     }
 
-    /// Moment of inertia I = κ m R² of disk i (0 for smooth disks).
+    /// The spin of particle i as a 3-vector (a disk's is (0, 0, ω)).
+    #[inline]
+    pub fn spin_vector(&self, i: usize) -> [f64; 3] {
+        self.spin(i).vector()
+    }
+
+    /// Moment of inertia I = κ m R² of particle i (0 for smooth kinds).
     #[inline]
     pub fn moment_of_inertia(&self, i: usize) -> f64 {
         match self.kind().roughness() {
@@ -603,29 +607,46 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         }
     }
 
-    /// Σ I ω² / 2 (0 for smooth disks).
+    /// Σ I |ω|² / 2 (0 for smooth kinds).
     pub fn rotational_energy(&self) -> f64 {
-        (0..self.n())
-            .map(|i| {
-                let w = self.spin(i);
-                0.5 * self.moment_of_inertia(i) * w * w
-            })
-            .sum()
+        (0..self.n()).map(|i| self.spin(i).scaled_square(0.5 * self.moment_of_inertia(i))).sum()
     }
 
-    /// Mean rotational temperature Σ I ω² / N (one degree of freedom per
-    /// disk; 0 for smooth disks).
+    /// Mean rotational temperature Σ I |ω|² / (f N), with f the rotational
+    /// degrees of freedom of one particle (1 for a disk, 3 for a sphere; 0
+    /// for smooth kinds).
     pub fn rotational_temperature(&self) -> f64 {
-        2.0 * self.rotational_energy() / self.n() as f64
+        2.0 * self.rotational_energy() / (<D::Spin as SpinData>::ROTATIONS * self.n()) as f64
     }
 
-    /// Total angular momentum about the origin, Σ m (x v_y − y v_x) + I ω,
-    /// now (conserved by pair collisions; a box's walls do not conserve it).
+    /// Total angular momentum about the origin, Σ m r × v + I ω, now, as a
+    /// 3-vector (conserved by pair collisions; a box's walls do not
+    /// conserve it). In 2D only its z component is not zero.
+    pub fn angular_momentum_vector(&self) -> [f64; 3] {
+        let t = self.state.now;
+        let mut l = [0.0; 3];
+        for i in 0..self.n() {
+            let s = self.state_at(i, t);
+            let (z, vz) = if D::THREE { self.depth_at(i, t) } else { (0.0, 0.0) };
+            let (m, inertia, w) = (self.kind().mass(i), self.moment_of_inertia(i), self.spin_vector(i));
+            let (r, v) = ([s.x, s.y, z], [s.vx, s.vy, vz]);
+            l[0] += m * (r[1] * v[2] - r[2] * v[1]) + inertia * w[0];
+            l[1] += m * (r[2] * v[0] - r[0] * v[2]) + inertia * w[1];
+            l[2] += m * (r[0] * v[1] - r[1] * v[0]) + inertia * w[2];
+        }
+        l
+    }
+
+    /// The z component of the total angular momentum, Σ m (x v_y − y v_x)
+    /// + I ω_z, now: a disk gas's whole angular momentum.
     pub fn angular_momentum(&self) -> f64 {
+        if D::THREE {
+            return self.angular_momentum_vector()[2];
+        }
         (0..self.n())
             .map(|i| {
                 let s = self.state_at(i, self.state.now);
-                self.kind().mass(i) * (s.x * s.vy - s.y * s.vx) + self.moment_of_inertia(i) * self.spin(i)
+                self.kind().mass(i) * (s.x * s.vy - s.y * s.vx) + self.moment_of_inertia(i) * self.spin_vector(i)[2]
             })
             .sum()
     }
@@ -750,7 +771,8 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         let set = &self.state.disks;
         let state = set.disks.capacity() * std::mem::size_of::<Disk<D>>()
             + set.events.capacity() * std::mem::size_of::<EventCache>()
-            + (set.last_collision.capacity() + set.spins.capacity()) * 8;
+            + set.last_collision.capacity() * 8
+            + set.spins.capacity() * std::mem::size_of::<D::Spin>();
         [
             ("disks", state),
             ("neighbours", self.neighbors.bytes()),
@@ -937,10 +959,11 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             && kind == HorizontalWall::Thermal
         {
             let inertia = rough.inertia * m * r * r;
+            let rng = &mut self.state.rng;
+            let sd = (self.params.wall_temperature / inertia).sqrt();
+            let new = D::Spin::draw(|| rng.sample::<f64, _>(rand_distr::StandardNormal) * sd);
             let w = &mut self.state.disks.spins[i];
-            let new = self.state.rng.sample::<f64, _>(rand_distr::StandardNormal)
-                * (self.params.wall_temperature / inertia).sqrt();
-            gained += 0.5 * inertia * (new * new - *w * *w);
+            gained += 0.5 * inertia * (new.squared() - w.squared());
             *w = new;
         }
         let c = &mut self.state.counters;
@@ -1067,14 +1090,36 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         let contact = Contact { nx, ny, vn, reduced_mass: reduced_mass(ma, mb) };
         let (mut jx, mut jy) = normal_impulse(&contact, restitution);
         // a sphere's normal impulse along z, k n_z
-        let jz = if D::THREE { normal_impulse_size(&contact, restitution) * nz } else { 0.0 };
-        // rough disks: the tangential impulse from the contact points'
+        let mut jz = if D::THREE { normal_impulse_size(&contact, restitution) * nz } else { 0.0 };
+        // rough particles: the tangential impulse from the contact points'
         // relative velocity, and the spins it changes (folded away for
         // smooth kinds)
         let mut rotational_lost = 0.0;
-        if let Some(rough) = self.kind().roughness() {
+        if let Some(rough) = self.kind().roughness()
+            && D::THREE
+        {
+            // spheres: 3-vector spins (collision::rough_sphere_impulse)
             let (ra, rb) = (self.kind().radius(i), self.kind().radius(j));
-            let (wa, wb) = (self.state.disks.spins[i], self.state.disks.spins[j]);
+            let (wa, wb) = (self.state.disks.spins[i].vector(), self.state.disks.spins[j].vector());
+            let v12 = [vxa - vxb, a.vy - b.vy, vza - vzb];
+            let s = [ra * wa[0] + rb * wb[0], ra * wa[1] + rb * wb[1], ra * wa[2] + rb * wb[2]];
+            let (jt, nxj) =
+                rough_sphere_impulse([nx, ny, nz], v12, s, contact.reduced_mass, rough.tangential, rough.inertia);
+            jx += jt[0];
+            jy += jt[1];
+            jz += jt[2];
+            let (ia, ib) = (rough.inertia * ma * ra * ra, rough.inertia * mb * rb * rb);
+            let (ka, kb) = (ra / ia, rb / ib);
+            let wa2 = [wa[0] - ka * nxj[0], wa[1] - ka * nxj[1], wa[2] - ka * nxj[2]];
+            let wb2 = [wb[0] - kb * nxj[0], wb[1] - kb * nxj[1], wb[2] - kb * nxj[2]];
+            self.state.disks.spins[i] = D::Spin::from_vector(wa2);
+            self.state.disks.spins[j] = D::Spin::from_vector(wb2);
+            let e = |w: [f64; 3]| w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+            rotational_lost = 0.5 * ((ia * e(wa) + ib * e(wb)) - (ia * e(wa2) + ib * e(wb2)));
+        } else if let Some(rough) = self.kind().roughness() {
+            let (ra, rb) = (self.kind().radius(i), self.kind().radius(j));
+            // disks: ω about z
+            let (wa, wb) = (self.state.disks.spins[i].vector()[2], self.state.disks.spins[j].vector()[2]);
             let (tx, ty) = (-ny, nx);
             let gt = (vxa - vxb) * tx + (a.vy - b.vy) * ty - (ra * wa + rb * wb);
             let jt = tangential_impulse(contact.reduced_mass, gt, rough.tangential, rough.inertia);
@@ -1082,8 +1127,8 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             jy += jt * ty;
             let (ia, ib) = (rough.inertia * ma * ra * ra, rough.inertia * mb * rb * rb);
             let (wa2, wb2) = (wa - ra * jt / ia, wb - rb * jt / ib);
-            self.state.disks.spins[i] = wa2;
-            self.state.disks.spins[j] = wb2;
+            self.state.disks.spins[i] = D::Spin::from_vector([0.0, 0.0, wa2]);
+            self.state.disks.spins[j] = D::Spin::from_vector([0.0, 0.0, wb2]);
             rotational_lost = 0.5 * ((ia * wa * wa + ib * wb * wb) - (ia * wa2 * wa2 + ib * wb2 * wb2));
         }
         let jxq = px_to_fixed(jx);
@@ -1467,7 +1512,7 @@ mod tests {
         let mut b = vec![s.time().to_bits(), s.counters().events, s.counters().pair_collisions];
         b.push(s.counters().dissipated.value().to_bits());
         b.push(s.counters().injected_bottom.value().to_bits());
-        b.extend(s.ground_state().disks.spins.iter().map(|w| w.to_bits()));
+        b.extend(s.ground_state().disks.spins.iter().flat_map(|w| w.bits()));
         for d in s.disk_states() {
             b.extend([d.x, d.y, d.vx, d.vy].map(f64::to_bits));
         }
@@ -1603,7 +1648,13 @@ mod tests {
             depth: Some(DepthBox { length: 4.0, walls: SideWalls::Elastic }),
             ..params(600, SideWalls::Periodic, HorizontalWall::Thermal)
         };
-        both_loops_agree_in::<Monodisperse, Three>(slab, Monodisperse);
+        both_loops_agree_in::<Monodisperse, Three>(slab.clone(), Monodisperse);
+        // rough spheres of two sizes (3-vector spins, thermal spins at the base)
+        let grains: Vec<Grain> =
+            (0..600).map(|k| if k % 5 == 0 { Grain::new(1.4, 2.7, 1) } else { Grain::new(1.0, 1.0, 0) }).collect();
+        let roughness = Some(Roughness { tangential: 0.3, inertia: 0.4, wall_spin: WallSpin::Thermal });
+        let mix = Mixture { grains, species: 2, pair_restitution: None, roughness };
+        both_loops_agree_in::<Mixture, Three>(slab, mix);
     }
 
     #[test]

@@ -21,8 +21,9 @@ pub struct DiskSet<K = Monodisperse, D: Dim = Two> {
     pub(crate) events: Vec<EventCache>,
     /// Time of each disk's last pair collision (TC model only; else empty).
     pub(crate) last_collision: Vec<f64>,
-    /// Angular velocity ω of each disk (rough disks only; else empty).
-    pub(crate) spins: Vec<f64>,
+    /// Angular velocity of each particle (rough kinds only; else empty):
+    /// ω about z for a disk, the 3-vector ω for a sphere.
+    pub(crate) spins: Vec<D::Spin>,
     /// Radius and mass per disk.
     pub(crate) kind: K,
 }

@@ -28,7 +28,8 @@ pub const BYTES_PER_DISK: u64 = 300;
 /// 337 MB at 10⁶ (329 bytes a sphere between the last two; the engine
 /// alone 283, docs/spheres.md: the record adds z, v_z and the shell's z,
 /// the rows hold 15 neighbours), rounded up as for disks. N = 10⁷ needs
-/// about 3.3 GB.
+/// about 3.3 GB. Rough spheres add their 3-vector spin (24 bytes) and a
+/// mixture's grain, within the rounding.
 pub const BYTES_PER_SPHERE: u64 = 400;
 /// Bytes that do not grow with N (measured about 5 MB, rounded up).
 pub const FIXED_BYTES: u64 = 32 << 20;

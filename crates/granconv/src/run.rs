@@ -620,6 +620,13 @@ fn drive<K: RunKind<D>, D: Dim, O: Observer<K, D>>(
     let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match start {
         Start::Fresh => fresh(Simulation::<K, D>::build(params.clone(), kind)?),
         Start::From(init) => {
+            if params.periodic_y {
+                // the given-state checks (inside the box, no overlap) know
+                // periodic x and z, not y
+                return Err(JobError::Unsupported(
+                    "a box with periodic y (walls.bottom = walls.top = \"periodic\") starts from its own random state, not from a given one (--initial, --from): remove the option".into(),
+                ));
+            }
             let depth: &[(f64, f64)] = if D::THREE { &init.depth } else { &[] };
             if !D::THREE
                 && let Some(k) = init.depth.iter().position(|&(z, vz)| z != 0.0 || vz != 0.0)

@@ -73,7 +73,7 @@ impl Table {
         }
         let n = config.system.n.max(0) as usize;
         let given: Vec<(String, f64, [f64; 2], Option<f64>)> = if config.species.is_empty() {
-            vec![("disks".to_string(), 1.0, [1.0, 1.0], None)]
+            vec![(if config.system.three_d() { "spheres" } else { "disks" }.to_string(), 1.0, [1.0, 1.0], None)]
         } else {
             config
                 .species
@@ -102,7 +102,7 @@ impl Table {
             .collect::<Vec<_>>();
         let roughness = c.rough().then(|| Roughness {
             tangential: c.tangential(),
-            inertia: c.inertia.unwrap_or(0.5),
+            inertia: config.inertia(),
             wall_spin: match c.spin_at_walls.unwrap_or_default() {
                 SpinAtWalls::Keep => WallSpin::Keep,
                 SpinAtWalls::Thermal => WallSpin::Thermal,

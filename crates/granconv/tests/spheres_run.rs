@@ -112,10 +112,18 @@ fn elastic_spheres_between_two_walls_at_one_temperature_are_at_it_with_three_deg
 }
 
 /// A 3D run resumed from a checkpoint taken half-way gives the
-/// uninterrupted run's summary bit for bit.
+/// uninterrupted run's summary bit for bit: smooth spheres, and rough ones
+/// (the checkpoint carries their 3-vector spins).
 #[test]
 fn a_3d_run_resumed_from_its_checkpoint_is_the_uninterrupted_run_bit_for_bit() {
-    let c = config(&["run.checkpoint_every=2", "walls.depth=periodic", "system.depth=6"]);
+    resumes_bit_for_bit(&[]);
+    resumes_bit_for_bit(&["collisions.tangential=0.3"]);
+}
+
+fn resumes_bit_for_bit(extra: &[&str]) {
+    let mut sets = vec!["run.checkpoint_every=2", "walls.depth=periodic", "system.depth=6"];
+    sets.extend_from_slice(extra);
+    let c = config(&sets);
     let whole = execute_with(&c, None, hooks(&mut |_| {})).unwrap();
     let mut saved: Option<RunState<'static>> = None;
     let mut save = |state: &RunState<'_>| -> std::io::Result<()> {
@@ -139,6 +147,10 @@ fn a_3d_run_resumed_from_its_checkpoint_is_the_uninterrupted_run_bit_for_bit() {
     };
     assert_eq!(strip(&whole.summary), strip(&resumed.summary));
     assert_eq!(whole.measurements.fields.temperature_z, resumed.measurements.fields.temperature_z);
+    if !extra.is_empty() {
+        let t_rot = whole.summary.mixture.as_ref().and_then(|m| m.rotational_temperature);
+        assert!(t_rot.is_some_and(|t| t > 0.0), "{t_rot:?}");
+    }
 }
 
 /// A checkpoint of disks does not resume a run of spheres: the error says
@@ -175,7 +187,6 @@ fn the_dimensions_keys_are_refused_by_name_where_they_do_not_apply() {
         (&["system.dimensions=3", "system.depth=-1"], "system.depth"),
         (&["system.dimensions=3", "system.depth=2", "walls.depth=periodic"], "walls.depth"),
         (&["system.dimensions=3", "system.depth=5", "system.volume_fraction=0.8"], "system.volume_fraction"),
-        (&["system.dimensions=3", "system.depth=5", "collisions.tangential=0"], "collisions.tangential"),
     ];
     for (sets, key) in cases {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();

@@ -182,6 +182,10 @@ pub enum WallKind {
     Elastic,
     /// A vibrating plate (bottom only; `walls.amplitude`, `walls.frequency`).
     Vibrating,
+    /// No wall: y is periodic (bottom and top both, no gravity). With
+    /// periodic sides (and depth) a fully periodic box: the homogeneous
+    /// cooling state, equilibrium.
+    Periodic,
 }
 
 impl fmt::Display for WallKind {
@@ -190,6 +194,7 @@ impl fmt::Display for WallKind {
             WallKind::Thermal => "thermal",
             WallKind::Elastic => "elastic",
             WallKind::Vibrating => "vibrating",
+            WallKind::Periodic => "periodic",
         })
     }
 }
@@ -230,7 +235,16 @@ impl WallsConfig {
             WallKind::Vibrating => {
                 HorizontalWall::Vibrating(self.plate().expect("validated: only the bottom vibrates"))
             }
+            // no wall: the engine's y is periodic (`Params::periodic_y`),
+            // where it takes both walls as elastic placeholders
+            WallKind::Periodic => HorizontalWall::Elastic,
         }
+    }
+
+    /// Whether y is periodic (bottom and top both `periodic`, validated
+    /// together).
+    pub fn periodic_y(&self) -> bool {
+        self.bottom == WallKind::Periodic
     }
 }
 
@@ -405,6 +419,11 @@ pub const DEFAULT_SHELL: f64 = 0.6;
 /// docs/spheres.md).
 pub const DEFAULT_SPHERE_SHELL: f64 = 0.3;
 
+/// κ = I/(m R²) of rough particles unless given: a uniform disk's 1/2 in
+/// 2D, a solid sphere's 2/5 in 3D.
+pub const DEFAULT_DISK_INERTIA: f64 = 0.5;
+pub const DEFAULT_SPHERE_INERTIA: f64 = 0.4;
+
 /// A configuration problem, with where it comes from.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConfigError {
@@ -490,8 +509,9 @@ impl Config {
             self.collisions.qn = Some(DEFAULT_QN);
         }
         if self.collisions.rough() {
+            let inertia = self.inertia();
             let c = &mut self.collisions;
-            c.inertia = Some(c.inertia.unwrap_or(0.5));
+            c.inertia = Some(inertia);
             c.spin_at_walls = Some(c.spin_at_walls.unwrap_or_default());
         }
         self.engine.shell = Some(self.shell());
@@ -600,6 +620,13 @@ impl Config {
         }
     }
 
+    /// Rough particles' κ = I/(m R²): the key, or that of a uniform disk
+    /// (1/2) in 2D and of a solid sphere (2/5) in 3D.
+    pub fn inertia(&self) -> f64 {
+        let default = if self.system.three_d() { DEFAULT_SPHERE_INERTIA } else { DEFAULT_DISK_INERTIA };
+        self.collisions.inertia.unwrap_or(default)
+    }
+
     /// The neighbour shells' half-side: the given one, or the dimension's
     /// default.
     pub fn shell(&self) -> f64 {
@@ -638,7 +665,7 @@ impl Config {
                 length,
                 walls: self.walls.depth.unwrap_or(SideWalls::Elastic),
             }),
-            periodic_y: false,
+            periodic_y: self.walls.periodic_y(),
         };
         Resolved { params, q, qn }
     }
@@ -812,6 +839,15 @@ impl Config {
                 );
             }
         }
+        if self.walls.periodic_y() && h < 3.0 * (largest + 2.0 * shell) {
+            return bad(
+                "walls.bottom",
+                format!(
+                    "a periodic y needs a box at least {:.2} high (3 neighbour cells), this one is {h:.3}: raise system.n",
+                    3.0 * (largest + 2.0 * shell)
+                ),
+            );
+        }
         if self.walls.sides == SideWalls::Periodic && w < 3.0 * (largest + 2.0 * shell) {
             return bad(
                 "walls.sides",
@@ -869,13 +905,6 @@ impl Config {
             }
             _ => {}
         }
-        if self.collisions.rough() {
-            return bad(
-                "collisions.tangential",
-                "rough spheres (a 3-vector spin) are not built yet: 3D runs take smooth spheres (tangential = -1)"
-                    .into(),
-            );
-        }
         Ok(())
     }
 
@@ -886,6 +915,36 @@ impl Config {
         let w = &self.walls;
         if w.top == WallKind::Vibrating {
             return bad("walls.top", "only the bottom can vibrate: use thermal or elastic".into());
+        }
+        match (w.bottom == WallKind::Periodic, w.top == WallKind::Periodic) {
+            (true, false) => {
+                return bad(
+                    "walls.top",
+                    format!(
+                        "must be \"periodic\" too: y is periodic only as a whole (walls.bottom = \"periodic\"), not {}",
+                        w.top
+                    ),
+                );
+            }
+            (false, true) => {
+                return bad(
+                    "walls.bottom",
+                    format!(
+                        "must be \"periodic\" too: y is periodic only as a whole (walls.top = \"periodic\"), not {}",
+                        w.bottom
+                    ),
+                );
+            }
+            (true, true) if self.system.froude != 0.0 => {
+                return bad(
+                    "system.froude",
+                    format!(
+                        "must be 0 with a periodic y (walls.bottom = walls.top = \"periodic\"): gravity would pull the gas through the seam forever (got {})",
+                        self.system.froude
+                    ),
+                );
+            }
+            _ => {}
         }
         let plate_keys = [
             ("walls.amplitude", w.amplitude.is_some()),
@@ -1002,8 +1061,8 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("system.depth", "3D: D in σ (or depth_ratio = D / L)"),
     ("system.depth_ratio", "3D: D / L (or depth in σ)"),
     ("system.volume_fraction", "3D: N π σ³ / (6 W L D)"),
-    ("walls.bottom", "thermal | elastic | vibrating"),
-    ("walls.top", "elastic | thermal"),
+    ("walls.bottom", "thermal | elastic | vibrating | periodic (y periodic, with walls.top; no gravity)"),
+    ("walls.top", "elastic | thermal | periodic (with walls.bottom)"),
     ("walls.sides", "elastic | periodic"),
     ("walls.depth", "3D: the walls at z = 0, D: elastic | periodic"),
     ("walls.temperature", "of the thermal walls and the initial Maxwellian"),
@@ -1016,9 +1075,12 @@ pub const KEY_DOCS: &[(&str, &str)] = &[
     ("collisions.q", "q; or qn = q·N (give one of the two); r = 1 - 2q"),
     ("collisions.pairs", "false: ideal gas, disks do not collide"),
     ("collisions.tc", "TC model time (0: off)"),
-    ("collisions.tangential", "rough disks: β in [-1, 1]; -1 smooth, 0 sticking, 1 perfectly rough"),
-    ("collisions.inertia", "rough disks: κ = I/(m R²) in (0, 1]; 0.5 uniform disk"),
-    ("collisions.spin_at_walls", "rough disks: keep | thermal (what a thermal wall does to the spin)"),
+    ("collisions.tangential", "rough disks or spheres: β in [-1, 1]; -1 smooth, 0 sticking, 1 perfectly rough"),
+    (
+        "collisions.inertia",
+        "rough particles: κ = I/(m R²) in (0, 1]; default 0.5 (uniform disk), 0.4 in 3D (solid sphere)",
+    ),
+    ("collisions.spin_at_walls", "rough particles: keep | thermal (what a thermal wall does to the spin)"),
     ("run.seed", "random seed: same config and seed, same results bit for bit"),
     ("run.cycle", "collisions per particle in one cycle (c = 2·pairs/N)"),
     ("run.warmup_cycles", "cycles before measuring"),

@@ -18,9 +18,11 @@ pub fn write_frame<K: ParticleKind, D: Dim>(out: &mut impl Write, sim: &Simulati
 /// One frame; `single`: the numbers in single precision (shorter files).
 /// A mixture's frame has each disk's species as its type (1, 2, … in the
 /// order of `[[species]]`), its radius and a `mass` column; rough disks
-/// also `omegaz`, the angular velocity (OVITO: Angular Velocity.Z).
+/// also `omegaz`, the angular velocity (OVITO: Angular Velocity.Z), rough
+/// spheres `omegax omegay omegaz`.
 pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Result<()> {
     let x_bounds = if frame.periodic { "pp" } else { "ff" };
+    let y_bounds = if frame.periodic_y { "pp" } else { "ff" };
     writeln!(out, "ITEM: TIMESTEP\n{}", frame.pair_collisions)?;
     writeln!(out, "ITEM: TIME\n{}", frame.time)?;
     if let Some(y) = frame.plate_position {
@@ -30,10 +32,16 @@ pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Resu
     writeln!(out, "ITEM: NUMBER OF ATOMS\n{}", frame.disks.len())?;
     match frame.depth {
         // disks: z = 0 in a thin periodic z box
-        None => writeln!(out, "ITEM: BOX BOUNDS {x_bounds} ff pp\n0 {}\n0 {}\n-0.5 0.5", frame.width, frame.height)?,
+        None => {
+            writeln!(out, "ITEM: BOX BOUNDS {x_bounds} {y_bounds} pp\n0 {}\n0 {}\n-0.5 0.5", frame.width, frame.height)?
+        }
         Some((d, periodic)) => {
             let z_bounds = if periodic { "pp" } else { "ff" };
-            writeln!(out, "ITEM: BOX BOUNDS {x_bounds} ff {z_bounds}\n0 {}\n0 {}\n0 {d}", frame.width, frame.height)?
+            writeln!(
+                out,
+                "ITEM: BOX BOUNDS {x_bounds} {y_bounds} {z_bounds}\n0 {}\n0 {}\n0 {d}",
+                frame.width, frame.height
+            )?
         }
     }
     // each particle's z and v_z: the literal 0 for disks, the numbers in 3D
@@ -65,7 +73,13 @@ pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Resu
             }
         }
         Some(g) => {
-            let spin = if g.spin.is_some() { " omegaz" } else { "" };
+            // a disk's spin about z; a sphere's 3-vector
+            let three = frame.depth.is_some();
+            let spin = match (&g.spin, three) {
+                (None, _) => "",
+                (Some(_), false) => " omegaz",
+                (Some(_), true) => " omegax omegay omegaz",
+            };
             writeln!(out, "ITEM: ATOMS id type x y z vx vy vz radius mass{spin}")?;
             for (id, s) in frame.disks.iter().enumerate() {
                 let (ty, r, m) = (g.species[id] + 1, 0.5 * g.diameter[id], g.mass[id]);
@@ -86,8 +100,12 @@ pub fn write(out: &mut impl Write, frame: &Frame, single: bool) -> std::io::Resu
                     write!(out, "{} {ty} {} {} {z} {} {} {vz} {r} {m}", id + 1, s.x, s.y, s.vx, s.vy)?;
                 }
                 match &g.spin {
-                    Some((w, _)) if single => writeln!(out, " {}", w[id] as f32)?,
-                    Some((w, _)) => writeln!(out, " {}", w[id])?,
+                    Some((w, _)) if three && single => {
+                        writeln!(out, " {} {} {}", w[id][0] as f32, w[id][1] as f32, w[id][2] as f32)?
+                    }
+                    Some((w, _)) if three => writeln!(out, " {} {} {}", w[id][0], w[id][1], w[id][2])?,
+                    Some((w, _)) if single => writeln!(out, " {}", w[id][2] as f32)?,
+                    Some((w, _)) => writeln!(out, " {}", w[id][2])?,
                     None => writeln!(out)?,
                 }
             }

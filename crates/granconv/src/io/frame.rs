@@ -13,8 +13,9 @@ pub struct Grains {
     pub species: Vec<u32>,
     pub diameter: Vec<f64>,
     pub mass: Vec<f64>,
-    /// Angular velocity ω and moment of inertia I (rough disks only).
-    pub spin: Option<(Vec<f64>, Vec<f64>)>,
+    /// Angular velocity ω as a 3-vector (a disk's is (0, 0, ω)) and moment
+    /// of inertia I (rough particles only).
+    pub spin: Option<(Vec<[f64; 3]>, Vec<f64>)>,
 }
 
 /// A snapshot.
@@ -25,6 +26,8 @@ pub struct Frame {
     pub width: f64,
     pub height: f64,
     pub periodic: bool,
+    /// Whether y is periodic (no bottom or top wall).
+    pub periodic_y: bool,
     /// The vibrating plate's height, when the base vibrates.
     pub plate_position: Option<f64>,
     /// Disk k is id k.
@@ -54,7 +57,7 @@ impl Frame {
                 mass: order.iter().map(|&(_, i)| kind.mass(i)).collect(),
                 spin: kind.roughness().map(|_| {
                     (
-                        order.iter().map(|&(_, i)| sim.spin(i)).collect(),
+                        order.iter().map(|&(_, i)| sim.spin_vector(i)).collect(),
                         order.iter().map(|&(_, i)| sim.moment_of_inertia(i)).collect(),
                     )
                 }),
@@ -66,6 +69,7 @@ impl Frame {
             width: p.width,
             height: p.height,
             periodic: p.sides == SideWalls::Periodic,
+            periodic_y: p.periodic_y,
             plate_position: match p.bottom {
                 HorizontalWall::Vibrating(plate) => Some(plate.position(t)),
                 _ => None,

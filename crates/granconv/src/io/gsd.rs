@@ -12,7 +12,11 @@
 //! box centre as HOOMD's are), `particles/diameter`, `particles/typeid`,
 //! `particles/types`, and `log/time` (the simulation time, float64); with
 //! a vibrating base also `log/plate_position` (the plate's height y_p,
-//! float64, which OVITO shows as a global attribute).
+//! float64, which OVITO shows as a global attribute). Rough particles add
+//! `particles/moment_inertia` ((0, 0, I) a disk, (I, I, I) a sphere) and
+//! their angular velocity as float64 log chunks:
+//! `log/particles/angular_velocity_z` (N, disks) or
+//! `log/particles/angular_velocity` (N × 3, spheres).
 //! Particles are in the order of their initial numbers (ids).
 //!
 //! A frame is appended as its data chunks, then a new index and name list
@@ -37,7 +41,7 @@ const TYPE_FLOAT: u8 = 9;
 const TYPE_DOUBLE: u8 = 10;
 
 /// The chunk names, in the order of their ids.
-const NAMES: [&str; 15] = [
+const NAMES: [&str; 16] = [
     "configuration/step",
     "configuration/dimensions",
     "configuration/box",
@@ -53,6 +57,7 @@ const NAMES: [&str; 15] = [
     "log/pair_collisions",
     "log/plate_position",
     "log/particles/angular_velocity_z",
+    "log/particles/angular_velocity",
 ];
 
 #[derive(Clone, Copy, Debug)]
@@ -157,6 +162,7 @@ impl GsdWriter {
             Some(g) => g.names.len() as u64,
         };
         let step = frame.pair_collisions;
+        let three = dimensions == 3;
         let mut chunks: Vec<(usize, u64, u32, u8, Vec<u8>)> = vec![
             (0, 1, 1, TYPE_UINT64, step.to_le_bytes().to_vec()),
             (1, 1, 1, TYPE_UINT8, vec![dimensions]),
@@ -171,7 +177,12 @@ impl GsdWriter {
         if let Some(g) = &frame.grains {
             chunks.push((9, n as u64, 1, TYPE_FLOAT, floats(&as_f32(&g.mass))));
             if let Some((_, inertia)) = &g.spin {
-                let moments: Vec<f32> = inertia.iter().flat_map(|&i| [0.0, 0.0, i as f32]).collect();
+                // principal moments: a disk turns about z alone, a sphere about every axis
+                let moments: Vec<f32> = if three {
+                    inertia.iter().flat_map(|&i| [i as f32; 3]).collect()
+                } else {
+                    inertia.iter().flat_map(|&i| [0.0, 0.0, i as f32]).collect()
+                };
                 chunks.push((10, n as u64, 3, TYPE_FLOAT, floats(&moments)));
             }
         }
@@ -181,7 +192,14 @@ impl GsdWriter {
             chunks.push((13, 1, 1, TYPE_DOUBLE, y.to_le_bytes().to_vec()));
         }
         if let Some(Grains { spin: Some((w, _)), .. }) = &frame.grains {
-            chunks.push((14, n as u64, 1, TYPE_DOUBLE, w.iter().flat_map(|x| x.to_le_bytes()).collect()));
+            if three {
+                // a sphere's ω, N × 3
+                let bytes =
+                    w.iter().flat_map(|v| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>()).collect();
+                chunks.push((15, n as u64, 3, TYPE_DOUBLE, bytes));
+            } else {
+                chunks.push((14, n as u64, 1, TYPE_DOUBLE, w.iter().flat_map(|x| x[2].to_le_bytes()).collect()));
+            }
         }
         let mut at = self.file.seek(SeekFrom::End(0))?;
         for (id, rows, columns, kind, bytes) in chunks {

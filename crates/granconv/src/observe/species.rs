@@ -5,17 +5,19 @@
 //! translational and rotational temperature and mean height, whose block
 //! errors go into summary.json.
 //!
-//! Definitions (d = 2): the temperature of species s in a cell is
-//! T_s = Σ_s m |v − u|² / (2 N_s) with u the mixture's (mass-weighted)
-//! velocity of the cell in that window, so that Σ_s N_s T_s = N T; the
-//! rotational temperature is T_rot = Σ I ω² / N (one rotational degree of
-//! freedom per disk; the mean spin is not subtracted). The scalars are
+//! Definitions (d = 2; in 3D d = 3 and the spin a 3-vector): the
+//! temperature of species s in a cell is T_s = Σ_s m |v − u|² / (d N_s)
+//! with u the mixture's (mass-weighted) velocity of the cell in that
+//! window, so that Σ_s N_s T_s = N T; the rotational temperature is
+//! T_rot = Σ I |ω|² / (f N), f the rotational degrees of freedom of one
+//! particle (1 for a disk, 3 for a sphere; the mean spin is not
+//! subtracted). The scalars are
 //! kinetic: T_tr,s = Σ_s m v² / (2 N_s) over the whole box at each sample,
 //! as summary.json's `temperature` is for the whole gas.
 
 use super::grid::Grid;
 use super::stats::block_mean_error;
-use crate::engine::{Dim, ParticleKind, Simulation};
+use crate::engine::{Dim, ParticleKind, Simulation, SpinData};
 use crate::observe::fields::Estimate;
 use serde::{Deserialize, Serialize};
 
@@ -187,6 +189,7 @@ impl SpeciesSampler {
         let mut rotation = vec![0.0; s];
         let mut height = vec![0.0; s];
         let kind = sim.kind();
+        let rotations = <D::Spin as SpinData>::ROTATIONS as f64;
         for i in 0..sim.n() {
             let st = sim.state_at(i, time);
             let (k, m, r) = (kind.species(i), kind.mass(i), kind.radius(i));
@@ -197,8 +200,9 @@ impl SpeciesSampler {
                 e += m * vz * vz;
                 self.window[k].pz[c] += m * vz;
             }
-            let w = sim.spin(i);
-            let rot = sim.moment_of_inertia(i) * w * w;
+            // I |ω|² per rotational degree of freedom (1 for a disk, 3 for
+            // a sphere; the division by 1 is exact)
+            let rot = sim.spin(i).scaled_square(sim.moment_of_inertia(i)) / rotations;
             let sums = &mut self.window[k];
             sums.count[c] += 1.0;
             sums.mass[c] += m;

@@ -105,13 +105,17 @@ pub fn hcs_temperature_ratio(n: &[f64], c: &[Component], chi: &[Vec<f64>], alpha
     (lo * hi).sqrt()
 }
 
-/// The two-temperature cooling of rough disks (d = 2), derived in
-/// VALIDATION.md §16 for Maxwellian velocities and Gaussian spins without
-/// correlations (Huthmann & Zippelius's assumptions): with
-/// η = κ(1 + β)/(2(1 + κ)), in collisions per particle c,
-/// dT_tr/dc = −[(1 − r²)/2 + η(1 − η)] T_tr + (η²/κ) T_rot,
-/// dT_rot/dc = (2η²/κ) T_tr − (2η/κ)(1 − η/κ) T_rot,
-/// i.e. dT/dc = M T.
+/// The two-temperature cooling of rough disks and spheres, derived in
+/// VALIDATION.md §16 (d = 2) and §22 (d = 3) for Maxwellian velocities
+/// and Gaussian spins without correlations (Huthmann & Zippelius's
+/// assumptions): with η = κ(1 + β)/(2(1 + κ)), in collisions per particle
+/// c, d translational and r rotational degrees of freedom (r = 1 for
+/// disks, 3 for spheres),
+/// dT_tr/dc = −[(1 − r²)/d + 2(d − 1)η(1 − η)/d] T_tr + (2(d − 1)η²/(dκ)) T_rot,
+/// dT_rot/dc = (2(d − 1)η²/(rκ)) T_tr − (2(d − 1)η/(rκ))(1 − η/κ) T_rot,
+/// i.e. dT/dc = M T. In 2D: −[(1 − r²)/2 + η(1 − η)], η²/κ, 2η²/κ,
+/// −(2η/κ)(1 − η/κ); in 3D the four rates share the factor 4/3 of
+/// Luding, Huthmann, McNamara & Zippelius (PRE 58, 3416 (1998)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RoughCooling {
     /// The matrix M, row-major.
@@ -119,12 +123,22 @@ pub struct RoughCooling {
 }
 
 impl RoughCooling {
+    /// Rough disks (d = 2).
     pub fn new(restitution: f64, tangential: f64, inertia: f64) -> Self {
+        Self::in_dimensions(restitution, tangential, inertia, 2)
+    }
+
+    /// Rough disks (`dimensions` = 2) or spheres (3).
+    pub fn in_dimensions(restitution: f64, tangential: f64, inertia: f64, dimensions: usize) -> Self {
         let eta = inertia * (1.0 + tangential) / (2.0 * (1.0 + inertia));
+        let d = dimensions as f64;
+        let rot = if dimensions == 3 { 3.0 } else { 1.0 };
+        // 2(d − 1): twice the tangential directions of a contact
+        let t = 2.0 * (d - 1.0);
         RoughCooling {
             m: [
-                [-((1.0 - restitution * restitution) / 2.0 + eta * (1.0 - eta)), eta * eta / inertia],
-                [2.0 * eta * eta / inertia, -2.0 * eta / inertia * (1.0 - eta / inertia)],
+                [-((1.0 - restitution * restitution) / d + t * eta * (1.0 - eta) / d), t * eta * eta / (d * inertia)],
+                [t * eta * eta / (rot * inertia), -t * eta / (rot * inertia) * (1.0 - eta / inertia)],
             ],
         }
     }
@@ -385,6 +399,38 @@ mod tests {
         let de = (h.m[0][0] * t + h.m[0][1] * w) + 0.5 * (h.m[1][0] * t + h.m[1][1] * w);
         let want = 0.5 * (-(1.0 - r0 * r0) * t - eta * (1.0 - beta) * (t + w / kappa));
         assert!((de - want).abs() < 1e-14, "{de} {want}");
+    }
+
+    #[test]
+    fn rough_sphere_cooling_keeps_its_identities_in_three_dimensions() {
+        // r = 1, β = 1: E per sphere = (3/2)(T_tr + T_rot) is conserved and
+        // relaxes to equipartition
+        let h = RoughCooling::in_dimensions(1.0, 1.0, 0.4, 3);
+        let (a, b) = h.evolve(1.0, 0.2, 3.0);
+        assert!((a + b - 1.2).abs() < 1e-12, "{a} {b}");
+        assert!((h.ratio() - 1.0).abs() < 1e-12);
+        // β = −1: Haff's rate in 3D, −(1 − r²)/3 per collision per particle
+        let smooth = RoughCooling::in_dimensions(0.9, -1.0, 0.4, 3);
+        assert_eq!(smooth.m[0][1], 0.0);
+        assert!((smooth.m[0][0] + 0.19 / 3.0).abs() < 1e-15);
+        // the energy lost per collision per sphere, ⟨ΔE⟩/2, with
+        // ⟨ΔE⟩ = −(1 − r²) T_tr − 2η(1 − β)(T_tr + T_rot/κ) (two tangential
+        // directions)
+        let (r0, beta, kappa) = (0.8, 0.3, 0.4);
+        let h = RoughCooling::in_dimensions(r0, beta, kappa, 3);
+        let eta = kappa * (1.0 + beta) / (2.0 * (1.0 + kappa));
+        let (t, w) = (1.3, 0.7);
+        let de = 1.5 * ((h.m[0][0] * t + h.m[0][1] * w) + (h.m[1][0] * t + h.m[1][1] * w));
+        let want = 0.5 * (-(1.0 - r0 * r0) * t - 2.0 * eta * (1.0 - beta) * (t + w / kappa));
+        assert!((de - want).abs() < 1e-14, "{de} {want}");
+        // Luding et al.'s form: every rate is 4/3 of A, B, C with
+        // A = (1 − r²)/4 + η(1 − η), B = η²/κ, C = (η/κ)(1 − η/κ)
+        let (a, b, c) =
+            ((1.0 - r0 * r0) / 4.0 + eta * (1.0 - eta), eta * eta / kappa, eta / kappa * (1.0 - eta / kappa));
+        let want = [[-a, b], [b, -c]].map(|row| row.map(|x| 4.0 / 3.0 * x));
+        for (got, want) in h.m.iter().flatten().zip(want.iter().flatten()) {
+            assert!((got - want).abs() < 1e-15, "{got} {want}");
+        }
     }
 
     #[test]

@@ -6,7 +6,9 @@
 use super::checks::{figure, least_squares_slope, line, points, sets};
 use super::kinetic::{self, Component, RoughCooling};
 use super::{Level, Outcome, Row};
-use crate::engine::{DiskState, Mixture, Observer, ParticleKind, Simulation, Stop};
+use crate::engine::{
+    Dim, DiskState, Grain, Mixture, Observer, ParticleKind, Roughness, Simulation, SpinData, Stop, Three, WallSpin,
+};
 use crate::io::config::Config;
 use crate::observe::stats::block_mean_error;
 use crate::species::Table;
@@ -49,32 +51,40 @@ struct Temperatures {
     cumulants: Vec<[f64; 3]>,
 }
 
-impl<K: ParticleKind> Observer<K> for Temperatures {
-    fn sample(&mut self, sim: &Simulation<K>, time: f64) {
+impl<K: ParticleKind, D: Dim> Observer<K, D> for Temperatures {
+    fn sample(&mut self, sim: &Simulation<K, D>, time: f64) {
         let s = sim.kind().species_count();
         let (mut e, mut count) = (vec![0.0; s], vec![0usize; s]);
         let mut rot = 0.0;
         let (mut v2, mut v4, mut w2, mut w4, mut vw) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for i in 0..sim.n() {
             let st = sim.state_at(i, time);
+            let vz = sim.depth_at(i, time).1;
             let k = sim.kind().species(i);
-            let speed2 = st.vx * st.vx + st.vy * st.vy;
+            let speed2 = st.vx * st.vx + st.vy * st.vy + vz * vz;
             e[k] += sim.kind().mass(i) * speed2;
             count[k] += 1;
-            let w = sim.spin(i);
-            rot += sim.moment_of_inertia(i) * w * w;
+            let spin2: f64 = sim.spin_vector(i).iter().map(|w| w * w).sum();
+            rot += sim.moment_of_inertia(i) * spin2;
             v2 += speed2;
             v4 += speed2 * speed2;
-            w2 += w * w;
-            w4 += w * w * w * w;
-            vw += speed2 * w * w;
+            w2 += spin2;
+            w4 += spin2 * spin2;
+            vw += speed2 * spin2;
         }
+        // d translational and r rotational degrees of freedom: for Gaussian
+        // components ⟨v⁴⟩ = (1 + 2/d) ⟨v²⟩², ⟨ω⁴⟩ = (1 + 2/r) ⟨ω²⟩²
+        let (d, r) = (D::D as f64, <D::Spin as SpinData>::ROTATIONS as f64);
         let n = sim.n() as f64;
         let (v2, v4, w2, w4, vw) = (v2 / n, v4 / n, w2 / n, w4 / n, vw / n);
-        self.cumulants.push([v4 / (2.0 * v2 * v2) - 1.0, w4 / (3.0 * w2 * w2) - 1.0, vw / (v2 * w2) - 1.0]);
+        self.cumulants.push([
+            v4 / ((1.0 + 2.0 / d) * v2 * v2) - 1.0,
+            w4 / ((1.0 + 2.0 / r) * w2 * w2) - 1.0,
+            vw / (v2 * w2) - 1.0,
+        ]);
         let c = 2.0 * sim.counters().pair_collisions as f64 / n;
-        let per: Vec<f64> = e.iter().zip(&count).map(|(e, &k)| e / (2.0 * k.max(1) as f64)).collect();
-        self.rows.push((c, e.iter().sum::<f64>() / (2.0 * n), rot / n, per));
+        let per: Vec<f64> = e.iter().zip(&count).map(|(e, &k)| e / (d * k.max(1) as f64)).collect();
+        self.rows.push((c, e.iter().sum::<f64>() / (d * n), rot / (r * n), per));
     }
 }
 
@@ -173,9 +183,12 @@ pub fn rough_identities(level: Level) -> Outcome {
 /// One freely cooling run: samples about every quarter collision per
 /// particle (the interval stretched as the gas cools, t ∝ 1/√T) up to
 /// `until` collisions per particle.
-fn cool<K: ParticleKind>(sim: &mut Simulation<K>, until: f64) -> Temperatures {
+fn cool<K: ParticleKind, D: Dim>(sim: &mut Simulation<K, D>, until: f64) -> Temperatures {
     let n = sim.n() as f64;
-    let omega0 = 2.0 * (n / (sim.params().width * sim.params().height)) * std::f64::consts::PI.sqrt();
+    let density = n / sim.params().volume();
+    // the dilute collision frequency of unit particles at T = 1:
+    // 2 n σ √π (disks), 4 n σ² √π (spheres)
+    let omega0 = if D::THREE { 4.0 } else { 2.0 } * density * std::f64::consts::PI.sqrt();
     let mut temps = Temperatures::default();
     let mut interval = 0.25 / omega0;
     let steps = (2.0 * until).round() as usize;
@@ -204,24 +217,64 @@ fn over_runs(values: &[f64]) -> (f64, f64) {
 /// the box is 16 mean free paths wide, below the shear instability's
 /// length at r = 0.9, so the gas stays homogeneous.
 pub fn rough_cooling(level: Level) -> Outcome {
-    let n = 500;
-    let seeds = level.pick(8, 40);
-    let (r, kappa) = (0.9, 0.5);
-    let mut rows = vec![];
-    let mut series = vec![];
-    let colours = [BLUE, RED, GREEN];
-    for (k, beta) in [-0.5, 0.0, 0.5].into_iter().enumerate() {
+    let (n, r, kappa) = (500, 0.9, 0.5);
+    let build = |beta: f64, seed: u64| {
         let text = format!(
             "[system]\nn = {n}\narea_fraction = 0.05\nfroude = 0\n[walls]\nbottom = \"elastic\"\nsides = \"periodic\"\n[collisions]\nq = {}\ntangential = {beta}\ninertia = {kappa}\n",
             (1.0 - r) / 2.0
         );
-        let h = RoughCooling::new(r, beta, kappa);
+        mixture_sim(&text, &sets(&[&format!("run.seed={seed}")])).0
+    };
+    let title = "Rough disks cooling freely, r = 0.9, κ = 1/2";
+    two_temperature_cooling(level, "rough-cooling", title, n, |beta| RoughCooling::new(r, beta, kappa), build)
+}
+
+/// Check 22: Huthmann & Zippelius's own case, rough spheres cooling freely
+/// (PRE 56, R6275 (1997)): r = 0.9, solid spheres (κ = 2/5), β = −0.5, 0,
+/// 0.5, φ = 0.05 in a periodic cube, the same rows as check 16 against
+/// the theory in d = 3 (VALIDATION.md §22). 1000 spheres: the cube is 10
+/// mean free paths wide, below the clustering length at r = 0.9.
+pub fn rough_spheres_cooling(level: Level) -> Outcome {
+    let (n, r, kappa) = (1000, 0.9, 0.4);
+    let build = |beta: f64, seed: u64| {
+        let params = crate::engine::Params { restitution: r, seed, ..crate::engine::Params::periodic_cube(n, 0.05) };
+        let kind = Mixture {
+            grains: vec![Grain::new(1.0, 1.0, 0); n],
+            species: 1,
+            pair_restitution: None,
+            roughness: Some(Roughness { tangential: beta, inertia: kappa, wall_spin: WallSpin::Keep }),
+        };
+        Simulation::<Mixture, Three>::build(params, kind).expect("validation systems can be placed")
+    };
+    let title = "Rough spheres cooling freely, r = 0.9, κ = 2/5";
+    let theory = |beta| RoughCooling::in_dimensions(r, beta, kappa, 3);
+    two_temperature_cooling(level, "spheres-rough-cooling", title, n, theory, build)
+}
+
+/// The rows of checks 16 and 22: for β = −0.5, 0, 0.5, runs built by
+/// `build(β, seed)` cool to c = 20; their T_rot/T_tr and d ln T_tr/dc over
+/// c ∈ [10, 20] against the two-temperature theory (`theory(β)`), and the long-time ratio where the
+/// transient has died out.
+fn two_temperature_cooling<D: Dim>(
+    level: Level,
+    name: &str,
+    title: &str,
+    n: usize,
+    theory: impl Fn(f64) -> RoughCooling,
+    build: impl Fn(f64, u64) -> Simulation<Mixture, D>,
+) -> Outcome {
+    let seeds = level.pick(8, 40);
+    let mut rows = vec![];
+    let mut series = vec![];
+    let colours = [BLUE, RED, GREEN];
+    for (k, beta) in [-0.5, 0.0, 0.5].into_iter().enumerate() {
+        let h = theory(beta);
         let (mut ratio_runs, mut plain_runs, mut rate_runs) = (vec![], vec![], vec![]);
         let (mut cumulant_sum, mut cumulant_means) = (vec![], vec![vec![], vec![], vec![]]);
         let mut curve = vec![];
         let mut theory_curve = vec![];
         for seed in 1..=seeds {
-            let (mut sim, _) = mixture_sim(&text, &sets(&[&format!("run.seed={seed}")]));
+            let mut sim = build(beta, seed);
             let temps = cool(&mut sim, 20.0);
             let first = &temps.rows[0];
             let (mut ratio, mut plain) = (vec![], vec![]);
@@ -265,7 +318,7 @@ pub fn rough_cooling(level: Level) -> Outcome {
         // each row); the tolerance is the 3% asked of it plus 3σ
         let cumulants = format!("a20 = {:.3}, a02 = {:.3}, a11 = {:.3}", a[0], a[1], a[2]);
         rows.push(Row::new(
-            "rough-cooling",
+            name,
             &format!("β = {beta}: (T_rot/T_tr) / theory, c ∈ [10, 20] ({seeds} runs of {n}; {cumulants})"),
             1.0,
             ratio,
@@ -273,7 +326,7 @@ pub fn rough_cooling(level: Level) -> Outcome {
             0.03 + 3.0 * ratio_err,
         ));
         rows.push(Row::new(
-            "rough-cooling",
+            name,
             &format!("β = {beta}: d ln T_tr/dc measured / theory, c ∈ [10, 20]"),
             1.0,
             rate,
@@ -286,7 +339,7 @@ pub fn rough_cooling(level: Level) -> Outcome {
         let gap = ((m11 - m22) * (m11 - m22) + 4.0 * m12 * m21).sqrt();
         if (-gap * 10.0).exp() < 0.05 {
             rows.push(Row::new(
-                "rough-cooling",
+                name,
                 &format!("β = {beta}: long-time T_rot/T_tr, c ∈ [10, 20]"),
                 h.ratio(),
                 plain,
@@ -297,16 +350,7 @@ pub fn rough_cooling(level: Level) -> Outcome {
         series.push(points(&format!("β = {beta} (seed 1)"), curve.into_iter().step_by(4).collect(), colours[k]));
         series.push(line(&format!("theory, β = {beta}"), theory_curve, colours[k]));
     }
-    Outcome {
-        rows,
-        figure: figure(
-            "rough-cooling",
-            "Rough disks cooling freely, r = 0.9, κ = 1/2",
-            "collisions per particle c",
-            "T_rot / T_tr",
-            series,
-        ),
-    }
+    Outcome { rows, figure: figure(name, title, "collisions per particle c", "T_rot / T_tr", series) }
 }
 
 /// Check 17: an elastic binary mixture at equilibrium (no gravity): equal

@@ -125,6 +125,7 @@ pub fn all_checks() -> Vec<NamedCheck> {
         ("mixture-hydrostatics", mixtures::mixture_hydrostatics),
         ("spheres-equilibrium", spheres::equilibrium),
         ("spheres-haff", spheres::haff),
+        ("spheres-rough-cooling", mixtures::rough_spheres_cooling),
     ]
 }
 

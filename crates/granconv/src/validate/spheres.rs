@@ -40,70 +40,89 @@ impl Observer<Monodisperse, Three> for Virial {
     }
 }
 
-/// Check 20: elastic spheres in a periodic cube at φ = 0.1, 0.3, 0.45:
-/// the virial pressure against CS, the pair rate against Enskog with the
-/// CS contact value (tolerance CS's model error plus 3 block errors), the
-/// identity Z − 1 = ν σ √(π m/T)/6 that holds for any contact value (3
-/// statistical errors), the energy to 10⁻¹⁰ and no overlap by the
-/// all-pairs audit.
+/// Independent realisations (seeds) of each equilibrium system: their
+/// spread is the error of the mean. Block errors of one run were tried
+/// first and are too small at φ = 0.45 (six seeds of 10 blocks of 10⁵
+/// collisions scattered 2.3 times their block errors: slow hydrodynamic
+/// modes of the dense fluid correlate the blocks; VALIDATION.md §20).
+const REPLICAS: u64 = 8;
+/// Student's t for REPLICAS − 1 = 7 degrees of freedom at the two-sided
+/// 0.27% of a normal 3σ (so a correct engine fails one row in 370).
+const T_QUANTILE: f64 = 4.53;
+
+/// Check 20: elastic spheres in a periodic cube at φ = 0.1, 0.3, 0.45,
+/// eight independent realisations each: the virial pressure against CS,
+/// the pair rate against Enskog with the CS contact value (tolerance CS's
+/// model error plus 4.53 standard errors of the mean over the
+/// realisations, Student's 3σ for 7 degrees of freedom), the identity Z −
+/// 1 = ν σ √(π m/T)/6 that holds for any contact value (4.53 standard
+/// errors), the energy to 10⁻¹⁰ and no overlap by the all-pairs audit.
 pub fn equilibrium(level: Level) -> Outcome {
     let n = level.pick(1000, 4000);
-    let block = level.pick(20_000u64, 100_000);
+    let measured_collisions = level.pick(100_000u64, 1_000_000);
     let name = "spheres-equilibrium";
     let (mut rows, mut measured, mut theory) = (Vec::new(), Vec::new(), Vec::new());
     let (mut worst_energy, mut closest) = (0.0f64, f64::INFINITY);
     for (k, phi) in [0.1, 0.3, 0.45].into_iter().enumerate() {
-        let mut s = spheres(cube(n, phi, 1.0, 31 + k as u64));
-        s.run(Stop::PairCollisions(100 * n as u64), &mut ()).expect("runs");
-        let temperature = s.kinetic_temperature();
-        let (t0, c0) = (s.time(), s.counters().pair_collisions);
-        let mut v = Virial::default();
-        let (mut zs, mut rates) = (Vec::new(), Vec::new());
-        for b in 1..=10 {
-            let (tb, cb, vb) = (s.time(), s.counters().pair_collisions, v.0);
-            s.run(Stop::PairCollisions(c0 + b * block), &mut v).expect("runs");
-            let dt = s.time() - tb;
-            zs.push(1.0 + (v.0 - vb) / (3.0 * n as f64 * temperature * dt));
-            rates.push((s.counters().pair_collisions - cb) as f64 / (n as f64 * dt));
+        let (mut zs, mut rates, mut enskogs, mut gaps) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for replica in 0..REPLICAS {
+            let mut s = spheres(cube(n, phi, 1.0, 31 + k as u64 + 100 * replica));
+            s.run(Stop::PairCollisions(100 * n as u64), &mut ()).expect("runs");
+            let temperature = s.kinetic_temperature();
+            let (t0, c0) = (s.time(), s.counters().pair_collisions);
+            let mut v = Virial::default();
+            s.run(Stop::PairCollisions(c0 + measured_collisions), &mut v).expect("runs");
+            let duration = s.time() - t0;
+            let z = 1.0 + v.0 / (3.0 * n as f64 * temperature * duration);
+            let rate = (s.counters().pair_collisions - c0) as f64 / (n as f64 * duration);
+            let density = n as f64 / s.params().volume();
+            zs.push(z);
+            rates.push(rate);
+            enskogs.push(2.0 * density * carnahan_starling(phi).1 * (PI * temperature).sqrt());
+            gaps.push(z - 1.0 - 2.0 * rate * (PI / temperature).sqrt() / 6.0);
+            worst_energy = worst_energy.max(s.ledger_error());
+            closest = closest.min(s.min_distance_all_pairs());
         }
-        let duration = s.time() - t0;
-        let collisions = (s.counters().pair_collisions - c0) as f64;
-        let z = 1.0 + v.0 / (3.0 * n as f64 * temperature * duration);
-        let rate = collisions / (n as f64 * duration);
-        let (_, z_error) = block_mean_error(&zs);
-        let (_, rate_error) = block_mean_error(&rates);
-        let (z_cs, g_cs) = carnahan_starling(phi);
-        let density = n as f64 / s.params().volume();
-        let enskog = 2.0 * density * g_cs * (PI * temperature).sqrt();
-        let identity = 2.0 * rate * (PI / temperature).sqrt() / 6.0;
-        rows.push(Row::new(name, &format!("Z at φ = {phi}"), z_cs, z, z_error, CS_MODEL_ERROR * z_cs + 3.0 * z_error));
+        let (z, z_error) = block_mean_error(&zs);
+        // each realisation's T differs (N Maxwellian draws): the rate is
+        // compared as its ratio to that realisation's Enskog rate, scaled
+        // by the mean Enskog rate
+        let enskog = enskogs.iter().sum::<f64>() / enskogs.len() as f64;
+        let ratios: Vec<f64> = rates.iter().zip(&enskogs).map(|(r, e)| r / e * enskog).collect();
+        let (rate, rate_error) = block_mean_error(&ratios);
+        let (gap, gap_error) = block_mean_error(&gaps);
+        let z_cs = carnahan_starling(phi).0;
+        rows.push(Row::new(
+            name,
+            &format!("Z at φ = {phi}"),
+            z_cs,
+            z,
+            z_error,
+            CS_MODEL_ERROR * z_cs + T_QUANTILE * z_error,
+        ));
         rows.push(Row::new(
             name,
             &format!("pair rate per sphere at φ = {phi}"),
             enskog,
             rate,
             rate_error,
-            CS_MODEL_ERROR * enskog + 3.0 * rate_error,
+            CS_MODEL_ERROR * enskog + T_QUANTILE * rate_error,
         ));
-        // each collision's virial is σ m |v_n|, spread about 52% (the
-        // flux-weighted |v_n|): the sum's relative error 0.6/√collisions
         rows.push(Row::new(
             name,
             &format!("Z − 1 − ν σ √(π/T)/6 at φ = {phi}"),
             0.0,
-            z - 1.0 - identity,
-            f64::NAN,
-            3.0 * 0.6 / collisions.sqrt() * (z - 1.0),
+            gap,
+            gap_error,
+            T_QUANTILE * gap_error,
         ));
-        worst_energy = worst_energy.max(s.ledger_error());
-        closest = closest.min(s.min_distance_all_pairs());
         measured.push((phi, z));
     }
     for k in 0..=45 {
         let phi = 0.01 * k as f64;
         theory.push((phi, carnahan_starling(phi).0));
     }
-    rows.push(Row::new(name, "|E − E₀| / E₀ (largest of the three)", 0.0, worst_energy, f64::NAN, 1e-10));
+    rows.push(Row::new(name, "|E − E₀| / E₀ (largest of the 24 runs)", 0.0, worst_energy, f64::NAN, 1e-10));
     rows.push(Row::at_least(name, "closest pair / σ (all pairs)", 1.0 - 1e-9, closest));
     Outcome {
         rows,
