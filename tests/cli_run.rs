@@ -67,6 +67,11 @@ fn a_good_config_runs_and_writes_config_and_summary() {
     let r = granconv(&["run", config.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
     assert!(String::from_utf8_lossy(&r.stderr).contains(out.to_str().unwrap()), "names the output folder");
+    // disks: the pictures' density is per unit area
+    for picture in ["velocity-density.svg", "profiles.svg"] {
+        let svg = std::fs::read_to_string(out.join(picture)).unwrap();
+        assert!(svg.contains("n σ²") && !svg.contains("n σ³"), "{picture}");
+    }
     let s = read_summary(&out);
     for key in [
         "version",
@@ -423,6 +428,11 @@ fn a_run_of_spheres_writes_its_files_starts_from_spheres_and_refuses_disks() {
     let vti = std::fs::read_to_string(a.join("fields.vti")).unwrap();
     assert!(vti.contains("WholeExtent=\"0 20 0 20 0 "), "{}", &vti[..400]);
     assert!(a.join("velocity-density.png").exists());
+    // the pictures' density is per unit volume (depth-averaged), so keyed n σ³
+    for picture in ["velocity-density.svg", "profiles.svg"] {
+        let svg = std::fs::read_to_string(a.join(picture)).unwrap();
+        assert!(svg.contains("n σ³") && !svg.contains("n σ²"), "{picture}");
+    }
     let profiles = std::fs::read_to_string(a.join("profiles.csv")).unwrap();
     assert!(profiles.contains("height,density,volume_fraction,T_x,T_y,T_z,T,ux,uy\n"));
     // pictures and a movie of a finished 3D run, from its depth-averaged fields

@@ -216,6 +216,15 @@ pub struct Field {
     pub temperature: Vec<f64>,
 }
 
+impl Field {
+    /// The number density's unit for a picture's key: per unit area for
+    /// disks, per unit volume for spheres (a 3D run's fields are averages
+    /// over the depth).
+    pub fn density_unit(&self) -> &'static str {
+        if self.temperature_z.is_empty() { "n σ²" } else { "n σ³" }
+    }
+}
+
 /// One row of the horizontal averages (profiles.csv).
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct ProfileRow {

@@ -436,7 +436,7 @@ pub fn window_strip(dir: &Path, name: &str, field: &Field, windows: &[WindowFiel
                 // the bar and key once, beside the last panel
                 let last = k + 1 == windows.len();
                 let bar = if last { Some(&bar) } else { None };
-                draw_field(panel, bar, field, fx, fy, w.density, "n σ²", w.when, &look)?;
+                draw_field(panel, bar, field, fx, fy, w.density, field.density_unit(), w.when, &look)?;
             }
             Ok::<(), String>(())
         })
@@ -532,7 +532,9 @@ fn draw_profiles<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, rows: &[Prof
         Ok::<_, String>(chart)
     };
     let n = series(|r| r.density);
-    let mut chart = panel(&left, "density", "number density n σ²", &n.iter().map(|p| p.1).collect::<Vec<_>>())?;
+    let unit = if rows.iter().any(|r| r.temperature_z.is_some()) { "n σ³" } else { "n σ²" };
+    let mut chart =
+        panel(&left, "density", &format!("number density {unit}"), &n.iter().map(|p| p.1).collect::<Vec<_>>())?;
     chart.draw_series(LineSeries::new(n.clone(), BLUE.stroke_width(2))).map_err(err)?;
     chart.draw_series(n.iter().map(|&p| Circle::new(p, 3, BLUE.filled()))).map_err(err)?;
     let t = series(|r| r.temperature);
@@ -598,7 +600,14 @@ pub fn run_pictures(
     options: PictureOptions,
 ) -> Result<Vec<String>, String> {
     let mut written = vec![];
-    velocity_field(dir, "velocity-density", field, &field.number_density, "n σ²", &format!("{title}: u over density"))?;
+    velocity_field(
+        dir,
+        "velocity-density",
+        field,
+        &field.number_density,
+        field.density_unit(),
+        &format!("{title}: u over density"),
+    )?;
     written.push("velocity-density".to_string());
     velocity_field(
         dir,

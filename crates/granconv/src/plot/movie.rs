@@ -260,7 +260,7 @@ fn box_movie(
                 &stored.window_ux[w],
                 &stored.window_uy[w],
                 &stored.window_density[w],
-                "n σ²",
+                field.density_unit(),
                 &format!("qN = {qn}: u over density, {when}"),
                 &look,
             )
@@ -362,7 +362,7 @@ fn channel_movie(
                 &fluxes[w].0,
                 &fluxes[w].1,
                 &stored.window_density[w],
-                "n σ²",
+                field.density_unit(),
                 &format!("mass flux n u, window of {}", window_title(stored, w, window_cycles)),
                 &look,
             )
