@@ -3,6 +3,7 @@
 //! Haff's law (VALIDATION.md §20–21, docs/MODEL.md "Spheres").
 
 use super::checks::{figure, line, points};
+use super::theory::carnahan_starling;
 use super::{Level, Outcome, Row};
 use crate::engine::{Monodisperse, Observer, Params, Simulation, Stop, Three};
 use crate::observe::stats::block_mean_error;
@@ -21,13 +22,6 @@ fn cube(n: usize, phi: f64, restitution: f64, seed: u64) -> Params {
 
 fn spheres(p: Params) -> Simulation<Monodisperse, Three> {
     Simulation::<Monodisperse, Three>::build(p, Monodisperse).expect("validation systems can be placed")
-}
-
-/// Carnahan–Starling: Z = P/(nT) and the contact value g(σ).
-pub fn carnahan_starling(phi: f64) -> (f64, f64) {
-    let z = (1.0 + phi + phi * phi - phi.powi(3)) / (1.0 - phi).powi(3);
-    let g = (1.0 - 0.5 * phi) / (1.0 - phi).powi(3);
-    (z, g)
 }
 
 /// Σ r_ij · J_i over pair collisions.

@@ -20,11 +20,18 @@ pub fn enskog_frequency(number_density: f64, temperature: f64) -> f64 {
     2.0 * number_density * contact_value(phi) * (PI * temperature).sqrt()
 }
 
+/// Carnahan–Starling for hard spheres: Z = P/(nT) = (1 + φ + φ² − φ³)/(1 −
+/// φ)³ and the contact value g(σ) = (1 − φ/2)/(1 − φ)³.
+pub fn carnahan_starling(phi: f64) -> (f64, f64) {
+    let z = (1.0 + phi + phi * phi - phi.powi(3)) / (1.0 - phi).powi(3);
+    let g = (1.0 - 0.5 * phi) / (1.0 - phi).powi(3);
+    (z, g)
+}
+
 /// Enskog collision frequency per sphere, ω = 4 n σ² χ sqrt(π T / m),
-/// with Carnahan–Starling's contact value χ = (1 - φ/2) / (1 - φ)³.
+/// with Carnahan–Starling's contact value χ.
 pub fn enskog_frequency_3d(number_density: f64, temperature: f64) -> f64 {
-    let phi = number_density * PI / 6.0;
-    let chi = (1.0 - 0.5 * phi) / (1.0 - phi).powi(3);
+    let chi = carnahan_starling(number_density * PI / 6.0).1;
     4.0 * number_density * chi * (PI * temperature).sqrt()
 }
 
