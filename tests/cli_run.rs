@@ -3,7 +3,7 @@
 //! each (tests/fixtures/configs/bad/NAME.toml and NAME.expected).
 
 mod common;
-use common::{granconv, ok};
+use common::{granconv, ok, refused_run};
 
 use std::path::{Path, PathBuf};
 
@@ -459,16 +459,9 @@ fn a_run_of_spheres_writes_its_files_starts_from_spheres_and_refuses_disks() {
     args.extend(spheres);
     ok(&granconv(&args));
     let refused = |args: &[&str], message: &str| {
-        let out = tmp.path().join("refused");
-        let mut all = vec!["run", "--out", out.to_str().unwrap(), "-q"];
-        all.extend(args);
+        let mut all = args.to_vec();
         all.extend(SHORT);
-        let r = granconv(&all);
-        let err = String::from_utf8_lossy(&r.stderr);
-        assert_eq!(r.status.code(), Some(2), "{err}");
-        assert!(err.contains(message), "expected `{message}` in {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{err}");
-        assert!(!out.exists(), "nothing left behind");
+        refused_run(&tmp.path().join("refused"), &all, message);
     };
     // spheres for a run of disks
     refused(&["--initial", frames.to_str().unwrap()], "a 2D run takes disks (z = v_z = 0)");
@@ -572,17 +565,20 @@ fn a_fully_periodic_box_has_no_walls_in_2d_and_3d() {
                 assert!(s["min_distance"].as_f64().unwrap() > 1.0 - 1e-9);
                 let dump = std::fs::read_to_string(out.join("snapshots.lammpstrj")).unwrap();
                 assert!(dump.contains("ITEM: BOX BOUNDS pp pp pp\n"), "{}", &dump[..200]);
-                // a given state is refused, nothing written
-                let refused = tmp.path().join(format!("{three_d}-refused"));
-                let mut again = args.clone();
-                again[2] = refused.to_str().unwrap();
-                again.extend(["--from", out.to_str().unwrap()]);
-                let r = granconv(&again);
-                let err = String::from_utf8_lossy(&r.stderr);
-                assert_eq!(r.status.code(), Some(2), "{err}");
-                assert!(err.contains("starts from its own random state"), "{err}");
-                assert_eq!(err.trim().lines().count(), 1, "{err}");
-                assert!(!refused.exists(), "nothing left behind");
+                // another run's state and a snapshot start one: the
+                // source's final energy is its initial one
+                let dump_file = out.join("snapshots.lammpstrj");
+                for (k, from) in
+                    [["--from", out.to_str().unwrap()], ["--initial", dump_file.to_str().unwrap()]].iter().enumerate()
+                {
+                    let again_out = tmp.path().join(format!("{three_d}-again-{k}"));
+                    let mut again = args.clone();
+                    again[2] = again_out.to_str().unwrap();
+                    again.extend(from);
+                    ok(&granconv(&again));
+                    let e0 = read_summary(&again_out)["energy"]["initial"].as_f64().unwrap();
+                    assert!((e0 / e1 - 1.0).abs() < 1e-12, "{}: {e0} {e1}", from[0]);
+                }
             } else {
                 assert!(z > 5.0, "3D {three_d}: the walls' contact layers must show: {z:.2} block errors");
             }

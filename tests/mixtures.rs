@@ -3,7 +3,7 @@
 //! giving the default run's results bit for bit.
 
 mod common;
-use common::{granconv, ok, summary_without_timings};
+use common::{granconv, ok, refused_run, summary_without_timings};
 
 const MIXTURE: &str = "[system]\nn = 500\n[collisions]\nqn = 10\ntangential = 0.0\n[run]\ncycle = 40\nwarmup_cycles = 1\ncycles = 2\n[measure]\nsnapshot_every = 1\n[[species]]\nname = \"small\"\nfraction = 0.9\n[[species]]\nname = \"large\"\nfraction = 0.1\ndiameter = 2.0\n";
 
@@ -78,6 +78,86 @@ fn a_run_of_rough_spheres_writes_three_spin_components_and_books_their_energy() 
     let want = s["mixture"]["rotational_energy"].as_f64().unwrap();
     assert!((e / want - 1.0).abs() < 1e-12, "{e} {want}");
     assert_eq!(s["mixture"]["species"][0]["name"], "spheres");
+}
+
+/// A rough run started from another rough run's snapshot (LAMMPS dump or
+/// GSD) or folder (`--from`) takes its spins, not thermal ones: its initial
+/// energy, the spins' included, is the source's final energy. Spins that do
+/// not fit are refused with a message, exit 2, nothing written: a sphere's
+/// given as a scalar (`omegaz` alone), a disk spinning about x, spins for
+/// smooth particles.
+#[test]
+fn rough_runs_start_from_the_spins_of_a_snapshot_and_refuse_spins_that_do_not_fit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let energy = |dir: &std::path::Path, which: &str| summary_without_timings(dir)["energy"][which].as_f64().unwrap();
+    let refused = |args: &[&str], message: &str| refused_run(&tmp.path().join("refused"), args, message);
+    let base = "[collisions]\nqn = 10\ntangential = 0.3\n[run]\ncycle = 20\nwarmup_cycles = 0\ncycles = 2\n[measure]\nsnapshot_every = 1\ngrid = [6, 6]\ncirculation_grid = [6, 6]\ncorrelation_grid = [3, 3]\n";
+    for (dims, system) in [(3, "[system]\ndimensions = 3\nn = 400\ndepth = 4\n"), (2, "[system]\nn = 400\n")] {
+        let config = tmp.path().join(format!("rough{dims}.toml"));
+        std::fs::write(&config, format!("{system}{base}")).unwrap();
+        let c = config.to_str().unwrap();
+        let source = tmp.path().join(format!("source{dims}"));
+        ok(&granconv(&["run", c, "--out", source.to_str().unwrap(), "-q", "--no-plots"]));
+        let (e_final, dump) = (energy(&source, "final"), source.join("snapshots.lammpstrj"));
+        // from the dump's last frame and from the folder: the same energy
+        // to round-off (a thermal redraw of the spins would miss by ~1%)
+        for (k, from) in
+            [["--initial", dump.to_str().unwrap()], ["--from", source.to_str().unwrap()]].iter().enumerate()
+        {
+            let out = tmp.path().join(format!("from{dims}-{k}"));
+            ok(&granconv(&["run", c, "--out", out.to_str().unwrap(), "-q", "--no-plots", from[0], from[1]]));
+            let e0 = energy(&out, "initial");
+            assert!((e0 / e_final - 1.0).abs() < 1e-12, "{dims}D {}: {e0} against {e_final}", from[0]);
+        }
+        // GSD: float32 positions and velocities, float64 spins
+        let gsd = tmp.path().join(format!("gsd{dims}"));
+        let g = gsd.to_str().unwrap();
+        ok(&granconv(&["run", c, "--out", g, "-q", "--no-plots", "--set", "measure.snapshot_format=gsd"]));
+        let out = tmp.path().join(format!("from-gsd{dims}"));
+        let frames = gsd.join("snapshots.gsd");
+        ok(&granconv(&[
+            "run",
+            c,
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+            "--no-plots",
+            "--initial",
+            frames.to_str().unwrap(),
+        ]));
+        let (e0, e1) = (energy(&out, "initial"), energy(&gsd, "final"));
+        assert!((e0 / e1 - 1.0).abs() < 1e-6, "{dims}D GSD: {e0} against {e1}");
+        // the same dump for smooth particles: refused, their spins would be lost
+        let smooth = tmp.path().join(format!("smooth{dims}.toml"));
+        std::fs::write(&smooth, format!("{system}{}", base.replace("tangential = 0.3\n", ""))).unwrap();
+        refused(&[smooth.to_str().unwrap(), "--initial", dump.to_str().unwrap()], "this run's particles are smooth");
+        // the last frame with its spin columns changed
+        let text = std::fs::read_to_string(&dump).unwrap();
+        let start = text.rfind("ITEM: TIMESTEP").unwrap();
+        let (head, frame) = text[start..].split_at(text[start..].find("ITEM: ATOMS").unwrap());
+        let mut lines: Vec<String> = frame.lines().map(String::from).collect();
+        let edited = tmp.path().join(format!("edited{dims}.lammpstrj"));
+        if dims == 3 {
+            // a sphere's spin as a disk's scalar: `omegaz` alone
+            lines[0] = lines[0].replace(" omegax omegay omegaz", " omegaz");
+            for l in lines.iter_mut().skip(1) {
+                let f: Vec<&str> = l.split(' ').collect();
+                *l = [&f[..10], &f[12..]].concat().join(" ");
+            }
+            std::fs::write(&edited, format!("{head}{}\n", lines.join("\n"))).unwrap();
+            refused(&[c, "--initial", edited.to_str().unwrap()], "spins given as scalars in 3D");
+        } else {
+            // a disk spinning about x
+            lines[0] = lines[0].replace(" omegaz", " omegax omegay omegaz");
+            for (k, l) in lines.iter_mut().skip(1).enumerate() {
+                let f: Vec<&str> = l.split(' ').collect();
+                let wx = if k == 7 { "0.5" } else { "0" };
+                *l = [&f[..10], &[wx, "0"], &f[10..]].concat().join(" ");
+            }
+            std::fs::write(&edited, format!("{head}{}\n", lines.join("\n"))).unwrap();
+            refused(&[c, "--initial", edited.to_str().unwrap()], "spins about x or y");
+        }
+    }
 }
 
 #[test]

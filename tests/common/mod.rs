@@ -20,6 +20,19 @@ pub fn ok(out: &Output) {
     );
 }
 
+/// `granconv run --out OUT -q ARGS` refused as bad input: exit 2, one line
+/// naming `message`, and nothing left at OUT.
+pub fn refused_run(out: &Path, args: &[&str], message: &str) {
+    let mut all = vec!["run", "--out", out.to_str().unwrap(), "-q"];
+    all.extend(args);
+    let r = granconv(&all);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{err}");
+    assert!(err.contains(message), "expected `{message}` in {err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(!out.exists(), "nothing left behind");
+}
+
 /// A finished run's summary.json without the fields that time the run.
 pub fn summary_without_timings(dir: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(dir.join("summary.json")).expect("finished run");

@@ -120,7 +120,22 @@ pub trait Dim: Copy + Clone + std::fmt::Debug + Default + PartialEq + Send + Syn
     type Spin: SpinData;
     /// "disk" or "sphere", for messages.
     const PARTICLE: &'static str;
+    /// A zero-sized field that sets the record's alignment: a disk's 64
+    /// bytes are one cache line ([`Line`]); a sphere's 92 are padded to 96
+    /// ([`HalfLine`]), not to two lines' 128 (a quarter less memory, and
+    /// two lines touched an event either way).
+    type Align: Copy + Clone + std::fmt::Debug + Default + PartialEq + Send + Sync + 'static;
 }
+
+/// Aligns a record to a 64-byte cache line (zero bytes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(C, align(64))]
+pub struct Line;
+
+/// Aligns a record to half a cache line, 32 bytes (zero bytes).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(C, align(32))]
+pub struct HalfLine;
 
 /// Disks in the plane.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -135,6 +150,7 @@ impl Dim for Two {
     type Depth = NoDepth;
     type Spin = f64;
     const PARTICLE: &'static str = "disk";
+    type Align = Line;
 }
 
 impl Dim for Three {
@@ -142,6 +158,7 @@ impl Dim for Three {
     type Depth = Depth;
     type Spin = [f64; 3];
     const PARTICLE: &'static str = "sphere";
+    type Align = HalfLine;
 }
 
 /// No third coordinate (2D): zero bytes in the record and in a checkpoint.

@@ -2,7 +2,7 @@
 //!
 //! A disk is stored as of its own last update time `t` (lazy update): the
 //! engine moves a disk only when an event involves it. Everything an event
-//! needs of a disk sits in one 64-byte cache line.
+//! needs of a disk sits in one 64-byte cache line (a sphere's in 96 bytes).
 
 use crate::calendar::EventTimes;
 use crate::dim::{Dim, Two};
@@ -23,11 +23,14 @@ pub(crate) fn px_to_fixed(p: f64) -> i64 {
 /// One disk (or sphere: `D` is the dimension), stored as of its own last
 /// update time `t`, with its shell and its pending event. In 2D the record
 /// is one 64-byte line; a sphere's z, v_z and shell z (`depth`) make it
-/// two.
+/// 96 bytes (aligned to 32: see [`Dim::Align`]).
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 #[serde(bound = "")]
-#[repr(C, align(64))]
+#[repr(C)]
 pub struct Disk<D: Dim = Two> {
+    /// Zero bytes: the record's alignment (a cache line in 2D).
+    #[serde(skip)]
+    pub(crate) align: D::Align,
     pub x: f64,
     pub y: f64,
     pub vy: f64,
@@ -172,7 +175,7 @@ impl<K: crate::kind::ParticleKind, D: Dim> EventTimes for EventView<'_, K, D> {
             // the lines the event's disk is read from
             1 => {
                 prefetch(&self.events[particle]);
-                prefetch(d);
+                prefetch_record(d);
                 prefetch(self.rows.row_start(particle));
             }
             // (those in cache by now) for a shell exit the grid cells the
@@ -194,11 +197,11 @@ impl<K: crate::kind::ParticleKind, D: Dim> EventTimes for EventView<'_, K, D> {
                     }
                 } else {
                     for &k in self.rows.of(particle) {
-                        prefetch(&self.disks[k as usize]);
+                        prefetch_record(&self.disks[k as usize]);
                     }
                     let j = d.partner as usize;
                     if j < self.disks.len() {
-                        prefetch(&self.disks[j]);
+                        prefetch_record(&self.disks[j]);
                         prefetch(self.rows.row_start(j));
                     }
                 }
@@ -210,7 +213,7 @@ impl<K: crate::kind::ParticleKind, D: Dim> EventTimes for EventView<'_, K, D> {
                 let j = d.partner as usize;
                 if e.is_pair() && j < self.disks.len() {
                     for &k in self.rows.of(j) {
-                        prefetch(&self.disks[k as usize]);
+                        prefetch_record(&self.disks[k as usize]);
                     }
                 } else if e.is_shell_exit() {
                     for &k in self.rows.of(particle) {
@@ -231,17 +234,36 @@ impl<K: crate::kind::ParticleKind, D: Dim> EventTimes for EventView<'_, K, D> {
     }
 }
 
+/// Asks the processor to start loading the cache lines of a particle's
+/// record: one for a disk, the two a sphere's 96 bytes span.
+#[inline(always)]
+pub(crate) fn prefetch_record<D: Dim>(d: &Disk<D>) {
+    prefetch(d);
+    if D::THREE {
+        // the record's last byte, on the next line (96 bytes aligned to 32
+        // always span two)
+        let last = (d as *const Disk<D> as *const u8).wrapping_add(std::mem::size_of::<Disk<D>>() - 1);
+        prefetch_address(last);
+    }
+}
+
 /// Asks the processor to start loading the cache line of `r`.
 #[inline(always)]
 pub(crate) fn prefetch<T>(r: &T) {
+    prefetch_address(r as *const T as *const u8);
+}
+
+/// Asks the processor to start loading the cache line holding `p`.
+#[inline(always)]
+fn prefetch_address(p: *const u8) {
     #[cfg(target_arch = "x86_64")]
     // SAFETY: a prefetch is a hint: it changes no state a program can see
-    // and cannot fault, whatever the address (here a valid reference)
+    // and cannot fault, whatever the address (here within a valid record)
     unsafe {
-        core::arch::x86_64::_mm_prefetch::<{ core::arch::x86_64::_MM_HINT_T0 }>(r as *const T as *const i8)
+        core::arch::x86_64::_mm_prefetch::<{ core::arch::x86_64::_MM_HINT_T0 }>(p as *const i8)
     };
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = r;
+    let _ = p;
 }
 
 /// Event codes: what a disk's pending wall event is (and "no partner").
@@ -256,3 +278,11 @@ pub(crate) const EV_RECHECK: u32 = u32::MAX - 5;
 pub(crate) const EV_FRONT: u32 = u32::MAX - 6;
 pub(crate) const EV_BACK: u32 = u32::MAX - 7;
 pub(crate) const EV_NONE: u32 = u32::MAX;
+
+// The record's size and alignment: one cache line a disk, 96 bytes (three
+// half lines) a sphere.
+const _: () = {
+    assert!(std::mem::size_of::<Disk<Two>>() == 64 && std::mem::align_of::<Disk<Two>>() == 64);
+    assert!(std::mem::size_of::<Disk<crate::dim::Three>>() == 96);
+    assert!(std::mem::align_of::<Disk<crate::dim::Three>>() == 32);
+};

@@ -37,6 +37,8 @@ pub enum InitError {
         "sphere {id} of the initial state is at z = {z}, outside the depth {depth} (its centre must be a radius inside both depth walls)"
     )]
     OutsideDepth { id: usize, z: f64, depth: f64 },
+    #[error("the initial state's spins: {0}")]
+    BadSpins(String),
 }
 
 /// Random sequential addition works up to its jamming limit (0.547 in 2D);
@@ -183,17 +185,19 @@ fn initial_spheres<K: ParticleKind, D: Dim, R: rand::Rng>(
 }
 
 /// The cells (index j·nx + i) of the 3 × 3 block around cell (i, j) that
-/// exist, x wrapping when periodic, in a fixed order; `visit` returns false
-/// to stop.
-fn around(i: usize, j: usize, nx: usize, ny: usize, periodic: bool, mut visit: impl FnMut(usize) -> bool) {
+/// exist, x and y each wrapping when periodic (`periodic` = [x, y]), in a
+/// fixed order; `visit` returns false to stop.
+fn around(i: usize, j: usize, nx: usize, ny: usize, periodic: [bool; 2], mut visit: impl FnMut(usize) -> bool) {
     for dj in -1i64..=1 {
-        let jj = j as i64 + dj;
-        if jj < 0 || jj >= ny as i64 {
+        let mut jj = j as i64 + dj;
+        if periodic[1] {
+            jj = jj.rem_euclid(ny as i64);
+        } else if jj < 0 || jj >= ny as i64 {
             continue;
         }
         for di in -1i64..=1 {
             let mut ii = i as i64 + di;
-            if periodic {
+            if periodic[0] {
                 ii = ii.rem_euclid(nx as i64);
             } else if ii < 0 || ii >= nx as i64 {
                 continue;
@@ -225,6 +229,7 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
         return Err(InitError::Count { found, expected: p.n });
     }
     let periodic = p.sides == SideWalls::Periodic;
+    let periodic_y = p.periodic_y;
     // single-precision files (GSD) round positions by up to ~1e-5 σ: a disk
     // that far outside its reach is put back on the wall, and pairs that
     // far inside contact are let through (the engine collides a pair
@@ -239,26 +244,28 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
         }
         let r = kind.radius(id);
         let (x_lo, x_hi) = if periodic { (0.0, p.width) } else { (r, p.width - r) };
-        let outside = s.x < x_lo - ROUNDING
-            || s.x > x_hi + ROUNDING
-            || s.y < floor + r - ROUNDING
-            || s.y > p.height - r + ROUNDING;
+        let (y_lo, y_hi) = if periodic_y { (0.0, p.height) } else { (floor + r, p.height - r) };
+        let outside = s.x < x_lo - ROUNDING || s.x > x_hi + ROUNDING || s.y < y_lo - ROUNDING || s.y > y_hi + ROUNDING;
         if outside {
             return Err(InitError::Outside { id, x: s.x, y: s.y, width: p.width, height: p.height });
         }
-        if periodic {
-            if s.x >= p.width {
-                s.x -= p.width;
-            } else if s.x < 0.0 {
-                s.x += p.width;
+        // a periodic coordinate into [0, length), a walled one onto its range
+        let put_back = |v: &mut f64, length: f64, periodic: bool, lo: f64, hi: f64| {
+            if periodic {
+                if *v >= length {
+                    *v -= length;
+                } else if *v < 0.0 {
+                    *v += length;
+                }
+                if !(0.0..length).contains(v) {
+                    *v = 0.0;
+                }
+            } else {
+                *v = v.clamp(lo, hi);
             }
-            if !(0.0..p.width).contains(&s.x) {
-                s.x = 0.0;
-            }
-        } else {
-            s.x = s.x.clamp(x_lo, x_hi);
-        }
-        s.y = s.y.clamp(floor + r, p.height - r);
+        };
+        put_back(&mut s.x, p.width, periodic, x_lo, x_hi);
+        put_back(&mut s.y, p.height, periodic_y, y_lo, y_hi);
     }
     let states = &states[..];
     if D::THREE {
@@ -293,14 +300,18 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
     for (a, s) in states.iter().enumerate() {
         let (i, j) = cell(s.x, s.y);
         let mut overlap = None;
-        around(i, j, nx, ny, periodic, |c| {
+        around(i, j, nx, ny, [periodic, periodic_y], |c| {
             for &b in cells[c].iter().filter(|&&b| b > a) {
                 let o = &states[b];
                 let mut dx = (s.x - o.x).abs();
                 if periodic {
                     dx = dx.min(p.width - dx);
                 }
-                let distance = (dx * dx + (s.y - o.y) * (s.y - o.y)).sqrt();
+                let mut dy = (s.y - o.y).abs();
+                if periodic_y {
+                    dy = dy.min(p.height - dy);
+                }
+                let distance = (dx * dx + dy * dy).sqrt();
                 let contact = kind.contact(a, b);
                 if distance < contact - ROUNDING {
                     overlap = Some(InitError::Overlap { a, b, distance, contact });
@@ -314,6 +325,32 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
         }
     }
     Ok(states.iter().enumerate().map(|(k, s)| given_record(kind, k, s)).collect())
+}
+
+/// Checks given spins (ω as 3-vectors, in the order of the ids) against
+/// the particle kind and dimension: rough particles only, one each, finite,
+/// and a disk's about z alone.
+pub(crate) fn check_spins<K: ParticleKind, D: Dim>(kind: &K, n: usize, spins: &[[f64; 3]]) -> Result<(), InitError> {
+    let bad = |m: String| Err(InitError::BadSpins(m));
+    if kind.roughness().is_none() {
+        return bad("the particles are smooth (no roughness): they have no spin".into());
+    }
+    if spins.len() != n {
+        return bad(format!("{} spins for {n} particles", spins.len()));
+    }
+    if let Some(k) = spins.iter().position(|w| w.iter().any(|c| !c.is_finite())) {
+        return bad(format!("particle {k}'s spin is not a finite number"));
+    }
+    if !D::THREE
+        && let Some(k) = spins.iter().position(|w| w[0] != 0.0 || w[1] != 0.0)
+    {
+        let w = spins[k];
+        return bad(format!(
+            "disk {k} spins about x or y (ω = ({}, {}, {})): a disk spins about z alone",
+            w[0], w[1], w[2]
+        ));
+    }
+    Ok(())
 }
 
 /// Particle k's record at time 0 from its given x-y state (x momentum in
@@ -400,7 +437,7 @@ fn random_positions<R: rand::Rng>(p: &Params, diameter: f64, rng: &mut R) -> Opt
         let cx = ((x / cw) as usize).min(nx - 1);
         let cy = ((y / ch) as usize).min(ny - 1);
         let mut free = true;
-        around(cx, cy, nx, ny, periodic, |c| {
+        around(cx, cy, nx, ny, [periodic, false], |c| {
             let mut k = head[c];
             while k != END {
                 let q = placed[k as usize];
@@ -511,8 +548,8 @@ fn given_depth<K: ParticleKind>(p: &Params, kind: &K, depth: &[(f64, f64)]) -> R
 }
 
 /// No two spheres overlap (beyond the rounding of single-precision files),
-/// on a grid of cubes at least one largest diameter wide, x and z wrapping
-/// where periodic.
+/// on a grid of cubes at least one largest diameter wide, x, y and z
+/// wrapping where periodic.
 fn overlaps_3d<K: ParticleKind>(
     p: &Params,
     kind: &K,
@@ -544,7 +581,7 @@ fn overlaps_3d<K: ParticleKind>(
             for dj in -1..=1 {
                 for di in -1..=1 {
                     let (Some(ii), Some(jj), Some(ll)) =
-                        (near(i, di, nx, periodic_x), near(j, dj, ny, false), near(l, dl, nz, periodic_z))
+                        (near(i, di, nx, periodic_x), near(j, dj, ny, p.periodic_y), near(l, dl, nz, periodic_z))
                     else {
                         continue;
                     };
@@ -560,7 +597,7 @@ fn overlaps_3d<K: ParticleKind>(
                             if periodic { dv.min(l - dv) } else { dv }
                         };
                         let dx = wrap(states[a].x - states[o].x, p.width, periodic_x);
-                        let dy = states[a].y - states[o].y;
+                        let dy = wrap(states[a].y - states[o].y, p.height, p.periodic_y);
                         let dz = wrap(depth[a].0 - depth[o].0, b.length, periodic_z);
                         let distance = (dx * dx + dy * dy + dz * dz).sqrt();
                         let contact = kind.contact(a, o);

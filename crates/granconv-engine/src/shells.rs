@@ -9,7 +9,7 @@
 //! are near in memory.
 
 use crate::dim::{DepthData, Dim};
-use crate::disk::{EV_RECHECK, prefetch};
+use crate::disk::{EV_RECHECK, prefetch, prefetch_record};
 use crate::flight::{time_to_fall, time_to_leave_linear, time_to_rise, wrap};
 use crate::kind::ParticleKind;
 use crate::neighbors::{SHORT, padded};
@@ -253,7 +253,7 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
         if self.prefetch {
             for &j in gained {
                 prefetch(self.neighbors.row_start(j as usize));
-                prefetch(self.disk(j as usize));
+                prefetch_record(self.disk(j as usize));
             }
         }
     }

@@ -279,11 +279,42 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     /// when one is outside the box, two overlap or a number is not finite.
     /// The random generator is seeded from `params.seed`.
     pub fn from_states(params: Params, kind: K, states: &[DiskState], depth: &[(f64, f64)]) -> Result<Self, InitError> {
+        Simulation::from_states_with_spins(params, kind, states, depth, None)
+    }
+
+    /// [`Simulation::from_states`] with each rough particle's spin ω given
+    /// (in the order of the ids, a 3-vector; a disk's is (0, 0, ω)) instead
+    /// of drawn: refused, naming the particle, when the kind is smooth, the
+    /// count differs, a component is not finite, or a disk spins about x
+    /// or y.
+    pub fn from_states_with_spins(
+        params: Params,
+        kind: K,
+        states: &[DiskState],
+        depth: &[(f64, f64)],
+        spins: Option<&[[f64; 3]]>,
+    ) -> Result<Self, InitError> {
         kind.check(params.n).map_err(InitError::BadKind)?;
         params.check_geometry::<D>(Self::cell_side(&params, &kind)).map_err(InitError::BadGeometry)?;
         let disks = init::given_disks::<K, D>(&params, &kind, states, depth)?;
+        if let Some(w) = spins {
+            init::check_spins::<K, D>(&kind, params.n, w)?;
+        }
         let rng = Xoshiro256PlusPlus::seed_from_u64(params.seed);
-        Ok(Simulation::start(params, disks, kind, rng))
+        Ok(Simulation::start_spinning(params, disks, kind, rng, spins))
+    }
+
+    /// Every rough particle's spin now as a 3-vector (a disk's is (0, 0,
+    /// ω)), in the order of their ids; empty for smooth kinds. With
+    /// [`Simulation::disk_states`] and [`Simulation::depth_states`], what
+    /// [`Simulation::from_states_with_spins`] takes.
+    pub fn spin_states(&self) -> Vec<[f64; 3]> {
+        if self.kind().roughness().is_none() {
+            return Vec::new();
+        }
+        let mut rows: Vec<(u32, [f64; 3])> = (0..self.n()).map(|i| (self.disk_id(i), self.spin_vector(i))).collect();
+        rows.sort_unstable_by_key(|r| r.0);
+        rows.into_iter().map(|r| r.1).collect()
     }
 
     /// Every particle's (z, v_z) now, in the order of their ids (empty in
@@ -316,13 +347,27 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     /// A fresh simulation of these disks at time 0: shells, predictions,
     /// calendar, initial energy.
     fn start(params: Params, disks: Vec<Disk<D>>, kind: K, rng: Xoshiro256PlusPlus) -> Self {
+        Simulation::start_spinning(params, disks, kind, rng, None)
+    }
+
+    /// [`Simulation::start`] with the rough particles' spins given (in the
+    /// order of the records, checked by `init::check_spins`), or drawn when
+    /// None.
+    fn start_spinning(
+        params: Params,
+        disks: Vec<Disk<D>>,
+        kind: K,
+        rng: Xoshiro256PlusPlus,
+        given: Option<&[[f64; 3]]>,
+    ) -> Self {
         let n = params.n;
         let last_collision = if params.tc > 0.0 { vec![f64::NEG_INFINITY; n] } else { Vec::new() };
         let mut rng = rng;
-        // rough particles start with thermal spins, each component
-        // ω_a ~ N(0, T/I)
-        let spins = match kind.roughness() {
-            Some(rough) => (0..n)
+        // rough particles start with the given spins, or thermal ones, each
+        // component ω_a ~ N(0, T/I)
+        let spins = match (kind.roughness(), given) {
+            (Some(_), Some(w)) => w.iter().map(|&w| D::Spin::from_vector(w)).collect(),
+            (Some(rough), None) => (0..n)
                 .map(|k| {
                     let r = kind.radius(k);
                     let inertia = rough.inertia * kind.mass(k) * r * r;
@@ -330,7 +375,7 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
                     D::Spin::draw(|| rng.sample::<f64, _>(rand_distr::StandardNormal) * sd)
                 })
                 .collect(),
-            None => Vec::new(),
+            (None, _) => Vec::new(),
         };
         let state = EngineState {
             disks: DiskSet { disks, events: vec![EventCache::NONE; n], last_collision, spins, kind },
@@ -703,17 +748,24 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     /// shell cell are not looked at).
     pub fn min_distance(&self) -> f64 {
         let mut best = f64::INFINITY;
-        let states: Vec<DiskState> = (0..self.n()).map(|i| self.state_at(i, self.state.now)).collect();
-        let depths: Vec<(f64, f64)> = (0..self.n()).map(|i| self.depth_at(i, self.state.now)).collect();
+        // positions alone (24 bytes a particle: this runs at the end of a
+        // run, beside everything the engine holds)
+        let now = self.state.now;
+        let pos: Vec<[f64; 3]> = (0..self.n())
+            .map(|i| {
+                let s = self.state_at(i, now);
+                [s.x, s.y, self.depth_at(i, now).0]
+            })
+            .collect();
         let nearest =
             |d: f64, periodic: bool, length: f64| if periodic { d - length * (d / length).round() } else { d };
         for i in 0..self.n() {
             self.grid.for_each_around(self.cell_of(i), |k, _| {
                 let k = k as usize;
                 if k > i {
-                    let dx = nearest(states[i].x - states[k].x, self.periodic, self.params.width);
-                    let dy = nearest(states[i].y - states[k].y, self.periodic_y, self.params.height);
-                    let dz = nearest(depths[i].0 - depths[k].0, self.periodic_z, self.depth);
+                    let dx = nearest(pos[i][0] - pos[k][0], self.periodic, self.params.width);
+                    let dy = nearest(pos[i][1] - pos[k][1], self.periodic_y, self.params.height);
+                    let dz = nearest(pos[i][2] - pos[k][2], self.periodic_z, self.depth);
                     best = best.min((dx * dx + dy * dy + dz * dz).sqrt() / self.kind().contact(i, k));
                 }
             });

@@ -24,11 +24,12 @@ pub const BYTES_PER_DISK: u64 = 300;
 /// Bytes per sphere of a 3D run: the maximum resident size of `granconv
 /// run --set system.dimensions=3 --set system.depth_ratio=1 --set
 /// system.n=N --set run.cycles=1 --set run.warmup_cycles=0 --set
-/// run.cycle=2 --no-plots` is 39.6 MB at N = 10⁵, 136 MB at 4 × 10⁵ and
-/// 337 MB at 10⁶ (329 bytes a sphere between the last two; the engine
-/// alone 283, docs/spheres.md: the record adds z, v_z and the shell's z,
-/// the rows hold 15 neighbours), rounded up as for disks. N = 10⁷ needs
-/// about 3.3 GB. Rough spheres add their 3-vector spin (24 bytes) and a
+/// run.cycle=2 --no-plots` is 118 MB at N = 4 × 10⁵ and 281 MB at 10⁶
+/// (272 bytes a sphere between them; the engine alone 239 MB at 10⁶,
+/// docs/spheres.md: the 96-byte record holds z, v_z and the shell's z, the
+/// rows 15 neighbours; the end-of-run distance audit 24 bytes), rounded up
+/// as for disks. N = 10⁷ needs about 2.7 GB (the estimate: 4 GB).
+/// Rough spheres add their 3-vector spin (24 bytes) and a
 /// mixture's grain, within the rounding.
 pub const BYTES_PER_SPHERE: u64 = 400;
 /// Bytes that do not grow with N (measured about 5 MB, rounded up).

@@ -417,12 +417,46 @@ pub struct InitialState {
     /// (z, v_z) of each particle: a 3D run's depth; all zero (or empty)
     /// for disks.
     pub depth: Vec<(f64, f64)>,
+    /// The spins the source gives (None: it gives none, and a rough run
+    /// draws thermal ones).
+    pub spins: Option<GivenSpins>,
+}
+
+/// Spins of an initial state, in the order of the ids.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GivenSpins {
+    /// ω of each particle as a 3-vector.
+    pub omega: Vec<[f64; 3]>,
+    /// The source gave the z component alone (a LAMMPS dump's `omegaz`
+    /// without `omegax omegay`): a disk's scalar spin, not a sphere's.
+    pub scalar: bool,
 }
 
 impl InitialState {
-    /// Disks: no depth.
+    /// Disks: no depth, no spins.
     pub fn disks(disks: Vec<DiskState>) -> Self {
-        InitialState { disks, depth: Vec::new() }
+        InitialState { disks, depth: Vec::new(), spins: None }
+    }
+
+    /// The spins a run of particles of this dimension and roughness starts
+    /// with: None to draw them (the state gives none, or gives only zeros
+    /// to smooth particles); refused, with the reason, when spins are given
+    /// to smooth particles or as scalars to spheres.
+    fn spins_for(&self, three: bool, rough: bool) -> Result<Option<&[[f64; 3]]>, String> {
+        let Some(g) = &self.spins else { return Ok(None) };
+        if !rough {
+            return match g.omega.iter().position(|w| w.iter().any(|&c| c != 0.0)) {
+                None => Ok(None),
+                Some(k) => Err(format!(
+                    "particle {k} of the initial state spins (ω = ({}, {}, {})) but this run's particles are smooth: set collisions.roughness to keep the spins, or start from a state without them",
+                    g.omega[k][0], g.omega[k][1], g.omega[k][2]
+                )),
+            };
+        }
+        if three && g.scalar {
+            return Err("spins given as scalars in 3D: the initial state has `omegaz` without `omegax omegay`, and a sphere's spin is a 3-vector: give all three columns".into());
+        }
+        Ok(Some(&g.omega))
     }
 }
 
@@ -472,7 +506,9 @@ impl SavedEngine<'_> {
         macro_rules! of {
             ($s:expr) => {{
                 let sim = Simulation::from_state(params, $s.into_owned())?;
-                InitialState { disks: sim.disk_states(), depth: sim.depth_states() }
+                let spins = sim.spin_states();
+                let spins = (!spins.is_empty()).then_some(GivenSpins { omega: spins, scalar: false });
+                InitialState { disks: sim.disk_states(), depth: sim.depth_states(), spins }
             }};
         }
         Ok(match self {
@@ -620,13 +656,6 @@ fn drive<K: RunKind<D>, D: Dim, O: Observer<K, D>>(
     let (mut sim, mut sampler, first_cycle, cpu_before, wall_before, reference_rate) = match start {
         Start::Fresh => fresh(Simulation::<K, D>::build(params.clone(), kind)?),
         Start::From(init) => {
-            if params.periodic_y {
-                // the given-state checks (inside the box, no overlap) know
-                // periodic x and z, not y
-                return Err(JobError::Unsupported(
-                    "a box with periodic y (walls.bottom = walls.top = \"periodic\") starts from its own random state, not from a given one (--initial, --from): remove the option".into(),
-                ));
-            }
             let depth: &[(f64, f64)] = if D::THREE { &init.depth } else { &[] };
             if !D::THREE
                 && let Some(k) = init.depth.iter().position(|&(z, vz)| z != 0.0 || vz != 0.0)
@@ -636,7 +665,8 @@ fn drive<K: RunKind<D>, D: Dim, O: Observer<K, D>>(
                     init.depth[k].0, init.depth[k].1
                 )));
             }
-            fresh(Simulation::<K, D>::from_states(params.clone(), kind, &init.disks, depth)?)
+            let spins = init.spins_for(D::THREE, kind.roughness().is_some()).map_err(JobError::Unsupported)?;
+            fresh(Simulation::<K, D>::from_states_with_spins(params.clone(), kind, &init.disks, depth, spins)?)
         }
         Start::Resume(r) => {
             let r = *r;

@@ -156,8 +156,9 @@ fn number(s: &str, line: usize) -> Result<f64, ReadError> {
     s.parse::<f64>().map_err(|_| (line, format!("`{s}` is not a number")))
 }
 
-/// One atom read: its id, x-y state and (z, v_z).
-type Row = (i64, crate::engine::DiskState, (f64, f64));
+/// One atom read: its id, x-y state, (z, v_z) and spin (zero when the
+/// file has none).
+type Row = (i64, crate::engine::DiskState, (f64, f64), [f64; 3]);
 
 fn read_dump(text: &str, frame: Option<usize>) -> Result<InitialState, ReadError> {
     let lines: Vec<&str> = text.lines().collect();
@@ -182,6 +183,13 @@ fn read_dump(text: &str, frame: Option<usize>) -> Result<InitialState, ReadError
             let col = |name: &str| names.iter().position(|c| *c == name).ok_or((k + 1, format!("no `{name}` column")));
             let (id, x, y, vx, vy) = (col("id")?, col("x")?, col("y")?, col("vx")?, col("vy")?);
             let (z, vz) = (col("z").ok(), col("vz").ok());
+            // spins: `omegaz` alone (a disk's), or all three (a sphere's)
+            let (wx, wy, wz) = (col("omegax").ok(), col("omegay").ok(), col("omegaz").ok());
+            if (wx.is_some() || wy.is_some()) && (wx.is_none() || wy.is_none() || wz.is_none()) {
+                return Err((k + 1, "a spin needs `omegax omegay omegaz` together (or `omegaz` alone)".into()));
+            }
+            // Some(scalar) when the atoms have spin columns
+            let spins = wz.map(|_| wx.is_none());
             let n = n.ok_or((k + 1, "no `ITEM: NUMBER OF ATOMS` before the atoms".to_string()))?;
             let mut rows = Vec::with_capacity(n);
             for j in 0..n {
@@ -197,14 +205,17 @@ fn read_dump(text: &str, frame: Option<usize>) -> Result<InitialState, ReadError
                         .ok_or((at + 1, format!("expected {} columns", names.len())))
                         .and_then(|s| number(s, at + 1))
                 };
-                let depth = (z.map(get).transpose()?.unwrap_or(0.0), vz.map(get).transpose()?.unwrap_or(0.0));
+                let or_zero = |c: Option<usize>| c.map(get).transpose().map(|v| v.unwrap_or(0.0));
+                let depth = (or_zero(z)?, or_zero(vz)?);
+                let spin = [or_zero(wx)?, or_zero(wy)?, or_zero(wz)?];
                 rows.push((
                     get(id)? as i64,
                     crate::engine::DiskState { x: get(x)?, y: get(y)?, vx: get(vx)?, vy: get(vy)? },
                     depth,
+                    spin,
                 ));
             }
-            return by_id(rows, k + 2);
+            return by_id(rows, k + 2, spins);
         }
         k += 1;
     }
@@ -257,17 +268,25 @@ fn read_data(text: &str) -> Result<InitialState, ReadError> {
         let id = number(f[0], line)? as i64;
         let (vx, vy, vz) = velocity.get(&id).copied().unwrap_or((0.0, 0.0, 0.0));
         let z = f.get(4).map(|v| number(v, line)).transpose()?.unwrap_or(0.0);
-        rows.push((id, crate::engine::DiskState { x: number(f[2], line)?, y: number(f[3], line)?, vx, vy }, (z, vz)));
+        let state = crate::engine::DiskState { x: number(f[2], line)?, y: number(f[3], line)?, vx, vy };
+        rows.push((id, state, (z, vz), [0.0; 3]));
     }
-    by_id(rows, 1)
+    by_id(rows, 1, None)
 }
 
-fn by_id(mut rows: Vec<Row>, line: usize) -> Result<InitialState, ReadError> {
+/// The rows in the order of their ids; `spins` is Some(scalar) when the
+/// file gave spins (`omegaz` alone when scalar).
+fn by_id(mut rows: Vec<Row>, line: usize, spins: Option<bool>) -> Result<InitialState, ReadError> {
     rows.sort_by_key(|r| r.0);
     if let Some(w) = rows.windows(2).find(|w| w[0].0 == w[1].0) {
         return Err((line, format!("atom id {} appears twice", w[0].0)));
     }
-    Ok(InitialState { depth: rows.iter().map(|r| r.2).collect(), disks: rows.into_iter().map(|r| r.1).collect() })
+    let spins = spins.map(|scalar| crate::run::GivenSpins { omega: rows.iter().map(|r| r.3).collect(), scalar });
+    Ok(InitialState {
+        depth: rows.iter().map(|r| r.2).collect(),
+        disks: rows.into_iter().map(|r| r.1).collect(),
+        spins,
+    })
 }
 
 #[cfg(test)]

@@ -385,7 +385,30 @@ pub fn read_frame(path: &Path, frame: Option<usize>) -> Result<crate::run::Initi
         .collect();
     let z0 = if three { 0.5 * lz } else { 0.0 };
     let depth = (0..n).map(|k| (position[3 * k + 2] + z0, velocity[3 * k + 2])).collect();
-    Ok(crate::run::InitialState { disks, depth })
+    // the spins as granconv logs them: N × 3 (spheres) or N (ω_z, disks)
+    let vector = chunk("log/particles/angular_velocity").map_err(fail)?;
+    let scalar = chunk("log/particles/angular_velocity_z").map_err(fail)?;
+    let spins = match (vector, scalar) {
+        (Some((e, b)), _) => {
+            let w = floats(&e, &b).map_err(fail)?;
+            if e.m != 3 || w.len() != 3 * n {
+                return Err(fail("log/particles/angular_velocity must be N × 3".into()));
+            }
+            Some(crate::run::GivenSpins {
+                omega: w.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+                scalar: false,
+            })
+        }
+        (None, Some((e, b))) => {
+            let w = floats(&e, &b).map_err(fail)?;
+            if e.m != 1 || w.len() != n {
+                return Err(fail("log/particles/angular_velocity_z must have N values".into()));
+            }
+            Some(crate::run::GivenSpins { omega: w.iter().map(|&c| [0.0, 0.0, c]).collect(), scalar: true })
+        }
+        (None, None) => None,
+    };
+    Ok(crate::run::InitialState { disks, depth, spins })
 }
 
 #[cfg(test)]
