@@ -178,8 +178,11 @@ fn carnahan_starling(phi: f64) -> (f64, f64) {
 ///   √(π T/m) with the CS g(σ), to the same tolerance (exact in
 ///   equilibrium given the true contact value, so the model error is CS's);
 /// - and, model-free, the identity between the two that holds for any
-///   contact value: Z − 1 = ν σ √(π m / T) / 6, to the statistics alone
-///   (3σ of the virial's spread per collision).
+///   contact value: Z − 1 = ν σ √(π m / T) / 6, to the statistics alone:
+///   3 standard errors of the difference over the 20 blocks (each 4 × 10⁴
+///   collisions, far longer than the fluid's correlation time, so the
+///   blocks are independent where single collisions, at φ = 0.45, are
+///   not).
 #[test]
 fn elastic_spheres_reach_maxwell_carnahan_starling_and_enskog() {
     for phi in [0.1, 0.3, 0.45] {
@@ -200,13 +203,16 @@ fn elastic_spheres_reach_maxwell_carnahan_starling_and_enskog() {
         // means and standard errors
         let (t0, c0) = (s.time(), s.counters().pair_collisions);
         let mut v = Virial::default();
-        let (mut zs, mut rates) = (Vec::new(), Vec::new());
+        let (mut zs, mut rates, mut gaps) = (Vec::new(), Vec::new(), Vec::new());
         for block in 1..=BLOCKS {
             let (tb, cb, vb) = (s.time(), s.counters().pair_collisions, v.sum);
             s.run(Stop::PairCollisions(c0 + block * 40_000), &mut v).unwrap();
             let dt = s.time() - tb;
             zs.push(1.0 + (v.sum - vb) / (3.0 * n as f64 * temperature * dt));
             rates.push((s.counters().pair_collisions - cb) as f64 / (n as f64 * dt));
+            // the block's Z − 1 less its ν σ √(π m / T) / 6 (ν = 2 × the
+            // pair rate per sphere)
+            gaps.push(zs[zs.len() - 1] - 1.0 - 2.0 * rates[rates.len() - 1] * (PI / temperature).sqrt() / 6.0);
         }
         let duration = s.time() - t0;
         let collisions = (s.counters().pair_collisions - c0) as f64;
@@ -227,12 +233,10 @@ fn elastic_spheres_reach_maxwell_carnahan_starling_and_enskog() {
             "phi {phi}: rate {rate} ± {}, Enskog {enskog}",
             rate_error * rate
         );
-        // ν = 2 × the pair rate per sphere; each collision's virial is
-        // σ |J| = σ m |v_n|, spread about 50% (the |v_n| of a collision):
-        // the sum's relative error is about 0.5/√collisions
         let identity = 2.0 * rate * (PI / temperature).sqrt() / 6.0;
+        let gap_error = standard_error(&gaps);
         eprintln!(
-            "phi {phi}: KS {ks:.4} (limit {:.4}); Z {z:.5} ± {:.5} CS {z_cs:.5} ({:+.3}%); rate {rate:.5} ± {:.5} Enskog {enskog:.5} ({:+.3}%); Z-1 {:.5} identity {identity:.5}",
+            "phi {phi}: KS {ks:.4} (limit {:.4}); Z {z:.5} ± {:.5} CS {z_cs:.5} ({:+.3}%); rate {rate:.5} ± {:.5} Enskog {enskog:.5} ({:+.3}%); Z-1 {:.5} identity {identity:.5} (gap ± {gap_error:.5})",
             1.95 / ((3 * n) as f64).sqrt(),
             z_error * z,
             100.0 * (z / z_cs - 1.0),
@@ -240,8 +244,11 @@ fn elastic_spheres_reach_maxwell_carnahan_starling_and_enskog() {
             100.0 * (rate / enskog - 1.0),
             z - 1.0
         );
-        let error = 3.0 * 0.6 / collisions.sqrt() * (z - 1.0);
-        assert!((z - 1.0 - identity).abs() < error, "phi {phi}: Z - 1 = {} against ν σ √(π/T)/6 = {identity}", z - 1.0);
+        assert!(
+            (z - 1.0 - identity).abs() < 3.0 * gap_error,
+            "phi {phi}: Z - 1 = {} against ν σ √(π/T)/6 = {identity}, ± {gap_error} (20 blocks)",
+            z - 1.0
+        );
     }
 }
 
