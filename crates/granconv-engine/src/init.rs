@@ -252,11 +252,8 @@ pub fn given_disks<K: ParticleKind, D: Dim>(
         // a periodic coordinate into [0, length), a walled one onto its range
         let put_back = |v: &mut f64, length: f64, periodic: bool, lo: f64, hi: f64| {
             if periodic {
-                if *v >= length {
-                    *v -= length;
-                } else if *v < 0.0 {
-                    *v += length;
-                }
+                // (within ROUNDING of the box, so one length at most)
+                *v = crate::flight::wrap(*v, length);
                 if !(0.0..length).contains(v) {
                     *v = 0.0;
                 }

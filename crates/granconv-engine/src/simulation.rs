@@ -743,29 +743,32 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             / self.state.initial_energy.abs()
     }
 
+    /// Every particle's position (x, y, z) now, by index: positions alone,
+    /// 24 bytes a particle (the distance audits run at the end of a run,
+    /// beside everything the engine holds).
+    fn positions_now(&self) -> Vec<[f64; 3]> {
+        let now = self.state.now;
+        (0..self.n())
+            .map(|i| {
+                let s = self.state_at(i, now);
+                [s.x, s.y, self.depth_at(i, now).0]
+            })
+            .collect()
+    }
+
     /// Smallest centre-to-centre distance among near pairs, now, in units of
     /// their contact distance (σ for one species; pairs further apart than a
     /// shell cell are not looked at).
     pub fn min_distance(&self) -> f64 {
         let mut best = f64::INFINITY;
-        // positions alone (24 bytes a particle: this runs at the end of a
-        // run, beside everything the engine holds)
-        let now = self.state.now;
-        let pos: Vec<[f64; 3]> = (0..self.n())
-            .map(|i| {
-                let s = self.state_at(i, now);
-                [s.x, s.y, self.depth_at(i, now).0]
-            })
-            .collect();
-        let nearest =
-            |d: f64, periodic: bool, length: f64| if periodic { d - length * (d / length).round() } else { d };
+        let pos = self.positions_now();
         for i in 0..self.n() {
             self.grid.for_each_around(self.cell_of(i), |k, _| {
                 let k = k as usize;
                 if k > i {
-                    let dx = nearest(pos[i][0] - pos[k][0], self.periodic, self.params.width);
-                    let dy = nearest(pos[i][1] - pos[k][1], self.periodic_y, self.params.height);
-                    let dz = nearest(pos[i][2] - pos[k][2], self.periodic_z, self.depth);
+                    let dx = nearest_image(pos[i][0] - pos[k][0], self.periodic, self.params.width);
+                    let dy = nearest_image(pos[i][1] - pos[k][1], self.periodic_y, self.params.height);
+                    let dz = nearest_image(pos[i][2] - pos[k][2], self.periodic_z, self.depth);
                     best = best.min((dx * dx + dy * dy + dz * dz).sqrt() / self.kind().contact(i, k));
                 }
             });
@@ -779,13 +782,7 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
     /// neighbour grid and shells, an audit of them (for N up to a few
     /// thousand).
     pub fn min_distance_all_pairs(&self) -> f64 {
-        let t = self.state.now;
-        let pos: Vec<[f64; 3]> = (0..self.n())
-            .map(|i| {
-                let a = self.state_at(i, t);
-                [a.x, a.y, self.depth_at(i, t).0]
-            })
-            .collect();
+        let pos = self.positions_now();
         let lengths = [self.params.width, self.params.height, self.depth];
         let periodic = [self.periodic, self.periodic_y, self.periodic_z];
         let mut best = f64::INFINITY;
@@ -793,10 +790,7 @@ impl<K: ParticleKind, D: Dim> Simulation<K, D> {
             for j in i + 1..pos.len() {
                 let mut r2 = 0.0;
                 for a in 0..3 {
-                    let mut d = pos[i][a] - pos[j][a];
-                    if periodic[a] {
-                        d -= lengths[a] * (d / lengths[a]).round();
-                    }
+                    let d = nearest_image(pos[i][a] - pos[j][a], periodic[a], lengths[a]);
                     r2 += d * d;
                 }
                 best = best.min(r2.sqrt() / self.kind().contact(i, j));
@@ -1546,6 +1540,13 @@ fn cpu_has_x86_64_v3() -> bool {
 #[cfg(not(target_arch = "x86_64"))]
 pub fn wide_loop() -> bool {
     false
+}
+
+/// The separation `d` along a direction of length `length`, by the nearest
+/// image when the direction is periodic (the distance audits').
+#[inline]
+fn nearest_image(d: f64, periodic: bool, length: f64) -> f64 {
+    if periodic { d - length * (d / length).round() } else { d }
 }
 
 #[cfg(test)]
